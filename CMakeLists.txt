@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(granseg VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(GRANSEG_TESTS "Build the test suite" ON)
+option(GRANSEG_BENCH "Build Google Benchmark microbenchmarks" ON)
+option(GRANSEG_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(GRANSEG_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_path(RANDOM123_INCLUDE Random123/philox.h REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(GRANSEG_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(GRANSEG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE GRANSEG_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GRANSEG_GIT)
+  set(GRANSEG_GIT unknown)
+endif()
+
+# Every source under src/ except the command-line entry point goes into one library,
+# so tests and benchmarks link exactly the code the binary runs.
+file(GLOB_RECURSE GRANSEG_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM GRANSEG_SOURCES ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
+add_library(granseg_core STATIC ${GRANSEG_SOURCES})
+target_include_directories(granseg_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE})
+target_compile_definitions(granseg_core PUBLIC
+  GRANSEG_VERSION="${PROJECT_VERSION}" GRANSEG_GIT="${GRANSEG_GIT}"
+  GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(granseg_core PUBLIC tomlplusplus::tomlplusplus CLI11::CLI11 fmt::fmt
+  OpenMP::OpenMP_CXX PkgConfig::CAIRO)
+
+add_executable(granseg src/app/main.cpp)
+target_link_libraries(granseg PRIVATE granseg_core)
+set_target_properties(granseg PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(GRANSEG_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRANSEG_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()
