@@ -23,10 +23,12 @@ struct SystemConfig {
   double depth = 10.0;    // 3D box only: extent along y (periodic, along the grooves)
   double height = 100.0;  // container height above z = 0; a grain reaching it is an error
   Sides sides = Sides::walls;
+  bool operator==(const SystemConfig&) const = default;
 };
 
 struct SpeciesConfig {
   double diameter = 1.0;  // nominal (largest) diameter; sizes drawn down to (1 - spread) x this
+  bool operator==(const SpeciesConfig&) const = default;
 };
 
 struct GrainsConfig {
@@ -36,6 +38,7 @@ struct GrainsConfig {
   SpeciesConfig small{1.0};
   SpeciesConfig large{1.2};
   double fraction = 0.15;  // number fraction of large grains
+  bool operator==(const GrainsConfig&) const = default;
 };
 
 struct ContactConfig {
@@ -46,11 +49,13 @@ struct ContactConfig {
   double gamma_s = 5.0;
   double mu = 0.5;
   bool transverse = true;
+  bool operator==(const ContactConfig&) const = default;
 };
 
 struct BaseConfig {
   BaseShape shape = BaseShape::sawtooth;
   int teeth = 20;
+  double tooth_width = 0.0;      // 0: width / teeth (box) or radius / teeth (cylinder)
   double tooth_height = 2.0;
   double steep_fraction = 0.0;   // horizontal share of a tooth taken by its steep edge
   double grain_diameter = 0.33;
@@ -58,10 +63,12 @@ struct BaseConfig {
   double amplitude = 1.0;
   double frequency = 0.4;
   Grooves grooves = Grooves::linear;  // 3D only; a cylinder always has circular grooves
+  bool operator==(const BaseConfig&) const = default;
 };
 
 struct GravityConfig {
   double g = 5.0;
+  bool operator==(const GravityConfig&) const = default;
 };
 
 struct RunConfig {
@@ -70,6 +77,7 @@ struct RunConfig {
   std::uint64_t seed = 1;
   double settle_cycles = 20.0;  // settling with the base at rest, before vibration starts
   int threads = 0;              // 0: all the machine's cores
+  bool operator==(const RunConfig&) const = default;
 };
 
 struct OutputConfig {
@@ -82,10 +90,12 @@ struct OutputConfig {
   double trajectory_fraction = 0.02;
   double trajectory_every = 100.0;
   double checkpoint_every = 500.0;
+  bool operator==(const OutputConfig&) const = default;
 };
 
 struct InitialConfig {
   std::string file;  // optional extended XYZ initial state; empty: generate one
+  bool operator==(const InitialConfig&) const = default;
 };
 
 struct FeedConfig {
@@ -97,11 +107,13 @@ struct FeedConfig {
   SpeciesConfig small{1.0};
   SpeciesConfig large{1.2};
   double speed = 0.0;        // downward entry speed
+  bool operator==(const FeedConfig&) const = default;
 };
 
 struct OutletConfig {
   OutletWall wall = OutletWall::left;
   double lo = 0.0, hi = 0.0;  // z range on a side wall, x range on the floor
+  bool operator==(const OutletConfig&) const = default;
 };
 
 struct Config {
@@ -115,6 +127,7 @@ struct Config {
   InitialConfig initial;
   FeedConfig feed;
   std::vector<OutletConfig> outlets;
+  bool operator==(const Config&) const = default;
 };
 
 }  // namespace granseg

@@ -1,0 +1,3 @@
+add_executable(granseg_microbench bench_kernels.cpp)
+target_link_libraries(granseg_microbench PRIVATE granseg_core benchmark::benchmark)
+set_target_properties(granseg_microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,33 @@
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "app/commands.hpp"
+#include "scenario/config_parse.hpp"
+#include "scenario/scenario.hpp"
+
+namespace granseg {
+
+void print_check(const Config& cfg, const std::string& source) {
+  const Derived d = derive(cfg);
+  fmt::print("# granseg check: {} is valid\n", source);
+  fmt::print("{}\n", to_toml(cfg));
+  fmt::print("# derived numbers\n");
+  fmt::print("grains            = {} ({} small, {} large)\n", d.grains, d.small, d.large);
+  fmt::print("mean_diameter     = {:.6g}\n", d.mean_diameter);
+  fmt::print("base_grains       = {}\n", d.base_grains);
+  fmt::print("tooth_width       = {:.6g}\n", d.tooth_width);
+  fmt::print("Gamma             = {:.6g}   (2 pi f)^2 A / g\n", d.gamma);
+  fmt::print("dt                = {}\n", cfg.run.dt);
+  fmt::print("steps_per_cycle   = {:.6g}\n", d.steps_per_cycle);
+  fmt::print("contact_time      = {:.4g}   (dt is {:.1f} steps of it)\n", contact_time(cfg),
+             contact_time(cfg) / cfg.run.dt);
+  fmt::print("settle_steps      = {}\n", d.settle_steps);
+  fmt::print("run_steps         = {}\n", d.run_steps);
+  // About 60 ns per grain-step on one core of a 2-core build machine (granseg bench).
+  const double seconds = 60e-9 * static_cast<double>(d.grains) *
+                         static_cast<double>(d.settle_steps + d.run_steps) * (cfg.system.dimension == 3 ? 3.0 : 1.0);
+  fmt::print("estimated_time    = {:.0f} s on one core\n", seconds);
+}
+
+}  // namespace granseg

@@ -1,0 +1,135 @@
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <map>
+
+#include "app/commands.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv_reader.hpp"
+#include "io/errors.hpp"
+#include "scenario/config_parse.hpp"
+
+extern char** environ;
+
+namespace granseg {
+namespace fs = std::filesystem;
+
+fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0)
+    throw OutputError(fmt::format("cannot start {}", args[0]));
+  return pid;
+}
+
+// Columns that identify a row (the rest are averaged).
+std::size_t key_columns(const std::string& name) {
+  if (name == "series.csv") return 2;  // cycle, time
+  return 2;                            // cycle and x / r / z
+}
+
+void average_file(const std::vector<fs::path>& runs, const std::string& name, const fs::path& out) {
+  std::map<std::vector<double>, std::vector<std::vector<double>>> groups;  // key -> rows
+  std::vector<std::vector<double>> order;
+  std::vector<std::string> columns;
+  for (const auto& r : runs) {
+    if (!fs::exists(r / name)) return;
+    const NumericTable t = read_numeric_csv(r / name);
+    if (columns.empty()) columns = t.columns;
+    else if (columns != t.columns) throw InputError(fmt::format("{}: columns differ between runs", (r / name).string()));
+    const std::size_t k = key_columns(name);
+    for (const auto& row : t.rows) {
+      std::vector<double> key(row.begin(), row.begin() + static_cast<long>(k));
+      auto [it, fresh] = groups.try_emplace(key);
+      if (fresh) order.push_back(key);
+      it->second.push_back(row);
+    }
+  }
+  const std::size_t k = key_columns(name);
+  std::string text;
+  for (std::size_t c = 0; c < columns.size(); ++c) text += (c ? "," : "") + columns[c];
+  for (std::size_t c = k; c < columns.size(); ++c) text += "," + columns[c] + "_se";
+  text += ",runs\n";
+  for (const auto& key : order) {
+    const auto& rows = groups[key];
+    const double n = static_cast<double>(rows.size());
+    std::vector<double> mean(columns.size(), 0.0), se(columns.size(), 0.0);
+    for (const auto& row : rows)
+      for (std::size_t c = 0; c < columns.size(); ++c) mean[c] += row[c] / n;
+    for (const auto& row : rows)
+      for (std::size_t c = k; c < columns.size(); ++c) se[c] += (row[c] - mean[c]) * (row[c] - mean[c]);
+    for (std::size_t c = k; c < columns.size(); ++c) se[c] = n > 1 ? std::sqrt(se[c] / (n - 1) / n) : 0.0;
+    for (std::size_t c = 0; c < k; ++c) mean[c] = key[c];  // keys exactly, not re-summed
+    for (std::size_t c = 0; c < columns.size(); ++c) text += fmt::format("{}{}", c ? "," : "", mean[c]);
+    for (std::size_t c = k; c < columns.size(); ++c) text += fmt::format(",{}", se[c]);
+    text += fmt::format(",{}\n", rows.size());
+  }
+  write_file_atomic(out / name, text);
+}
+
+}  // namespace
+
+void average_runs(const std::vector<fs::path>& run_dirs, const fs::path& mean_dir) {
+  fs::create_directories(mean_dir);
+  for (const char* name : {"series.csv", "profiles.csv", "flow.csv"}) average_file(run_dirs, name, mean_dir);
+  // The mean directory is plottable like a run: give it the first run's config.
+  if (!run_dirs.empty() && fs::exists(run_dirs[0] / "config.toml"))
+    fs::copy_file(run_dirs[0] / "config.toml", mean_dir / "config.toml", fs::copy_options::overwrite_existing);
+}
+
+void run_ensemble(const std::string& config_path, const std::vector<std::string>& sets, int runs, int jobs,
+                  const fs::path& dir, bool quiet) {
+  if (runs < 1) throw InputError("--runs must be at least 1");
+  if (jobs < 1) jobs = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
+  const Config cfg = config_path.empty() ? parse_config_string("", sets) : parse_config_file(config_path, sets);
+  fs::create_directories(dir);
+  const int threads = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::min(jobs, runs));
+  const std::string exe = self_executable().string();
+  std::vector<fs::path> run_dirs;
+  std::map<pid_t, int> running;
+  int next = 0, failed = 0;
+  auto start_one = [&]() {
+    const fs::path rd = dir / fmt::format("run-{:02}", next + 1);
+    run_dirs.push_back(rd);
+    std::vector<std::string> args{exe, "run"};
+    if (!config_path.empty()) args.push_back(config_path);
+    for (const auto& s : sets) { args.push_back("--set"); args.push_back(s); }
+    args.insert(args.end(), {"--out", rd.string(), "--seed", std::to_string(cfg.run.seed + static_cast<std::uint64_t>(next)),
+                             "--threads", std::to_string(threads), "--quiet"});
+    running[spawn(args)] = next++;
+  };
+  while (next < runs || !running.empty()) {
+    while (next < runs && static_cast<int>(running.size()) < jobs) start_one();
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) break;
+    const int k = running[pid];
+    running.erase(pid);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!ok) ++failed;
+    if (!quiet) fmt::print(stderr, "ensemble: run {} of {} {}\n", k + 1, runs, ok ? "finished" : "FAILED");
+  }
+  if (failed > 0) throw OutputError(fmt::format("ensemble: {} of {} runs failed (see their run.json)", failed, runs));
+  average_runs(run_dirs, dir / "mean");
+}
+
+void plot_runs(const std::vector<fs::path>& dirs, const fs::path& out) {
+  std::vector<std::string> args{"/usr/bin/python3", std::string(GRANSEG_SOURCE_DIR) + "/scripts/granseg_plot.py"};
+  if (!out.empty()) { args.push_back("--out"); args.push_back(out.string()); }
+  for (const auto& d : dirs) args.push_back(d.string());
+  int status = 0;
+  waitpid(spawn(args), &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw InputError(fmt::format("plot: the plotting script failed for {}", dirs.empty() ? "" : dirs[0].string()));
+}
+
+}  // namespace granseg

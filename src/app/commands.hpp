@@ -1,0 +1,37 @@
+#pragma once
+// The granseg subcommands, one function each (the CLI in main.cpp only parses).
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scenario/config.hpp"
+
+namespace granseg {
+
+// `granseg check`: the resolved config and the numbers derived from it.
+void print_check(const Config& cfg, const std::string& source);
+
+// `granseg render`: a PNG of a run's snapshot (the last one, or the one nearest `cycle`).
+std::filesystem::path render_run(const std::filesystem::path& dir, std::optional<double> cycle,
+                                 const std::filesystem::path& out);
+// Several snapshots of one run stacked into one picture (the paper's Fig. 1).
+void render_run_strip(const std::filesystem::path& dir, const std::vector<double>& cycles,
+                      const std::filesystem::path& out);
+
+// `granseg plot`: the run's figures, drawn by scripts/granseg_plot.py (matplotlib).
+void plot_runs(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out);
+
+// `granseg ensemble`: `runs` runs with seeds seed, seed+1, ... in dir/run-NN (as
+// separate processes, `jobs` at a time), then their mean in dir/mean.
+void run_ensemble(const std::string& config_path, const std::vector<std::string>& sets, int runs,
+                  int jobs, const std::filesystem::path& dir, bool quiet);
+
+// Mean over runs of series.csv, profiles.csv and flow.csv, row by row (rows must
+// match: the same cycles and bins), with the standard error in *_se columns.
+void average_runs(const std::vector<std::filesystem::path>& run_dirs, const std::filesystem::path& mean_dir);
+
+// The path of the running executable (for spawning runs).
+std::filesystem::path self_executable();
+
+}  // namespace granseg

@@ -1,0 +1,126 @@
+// granseg: the command line. Parses arguments and hands each subcommand to its
+// function; maps errors to the contract's exit codes (2 bad input, 3 unstable, 1 other).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <optional>
+
+#include "app/commands.hpp"
+#include "app/run_driver.hpp"
+#include "io/errors.hpp"
+#include "scenario/config_parse.hpp"
+
+using namespace granseg;
+namespace fs = std::filesystem;
+
+namespace {
+
+Config load(const std::string& path, const std::vector<std::string>& sets) {
+  return path.empty() ? parse_config_string("", sets, "<defaults>") : parse_config_file(path, sets);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"granseg: vibrated granular layers on a sawtooth base (Rapaport's segregation model)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(GRANSEG_VERSION) + " (" + GRANSEG_GIT + ")");
+
+  std::string config;
+  std::vector<std::string> sets;
+  std::string out;
+  std::optional<std::uint64_t> seed;
+  int threads = 0;
+  bool quiet = false;
+
+  auto* run = app.add_subcommand("run", "one simulation (no CONFIG: the paper's Fig. 2 system)");
+  run->add_option("CONFIG", config, "TOML config file")->check(CLI::ExistingFile);
+  run->add_option("--out", out, "run directory (default runs/latest)");
+  run->add_option("--set", sets, "override a config key: KEY=VALUE (dotted key)");
+  run->add_option("--seed", seed, "random seed (overrides run.seed)");
+  run->add_option("--threads", threads, "threads (0: all cores)");
+  run->add_flag("--quiet", quiet, "no progress display");
+
+  std::string dir;
+  std::optional<double> cycles;
+  auto* resume = app.add_subcommand("resume", "continue a run from its last checkpoint");
+  resume->add_option("DIR", dir, "run directory")->required();
+  resume->add_option("--cycles", cycles, "run N more cycles instead of to the planned end");
+  resume->add_option("--threads", threads, "threads (0: as the run's config)");
+  resume->add_flag("--quiet", quiet, "no progress display");
+
+  auto* check = app.add_subcommand("check", "validate a config and print derived numbers");
+  check->add_option("CONFIG", config, "TOML config file")->check(CLI::ExistingFile);
+  check->add_option("--set", sets, "override a config key: KEY=VALUE");
+
+  std::optional<double> cycle;
+  auto* render = app.add_subcommand("render", "PNG picture of a run's snapshot");
+  render->add_option("DIR", dir, "run directory")->required();
+  render->add_option("--cycle", cycle, "snapshot nearest this cycle (default: the last)");
+  render->add_option("--out", out, "PNG file (default DIR/figures/snapshot-CYCLE.png)");
+
+  std::vector<std::string> dirs;
+  auto* plot = app.add_subcommand("plot", "the run's figures (profiles, centre of mass, trajectories, flow)");
+  plot->add_option("DIR", dirs, "run directories")->required();
+  plot->add_option("--out", out, "combined PNG (default: only DIR/figures/*.png)");
+
+  int runs = 1, jobs = 0;
+  auto* ensemble = app.add_subcommand("ensemble", "N independent runs and their mean");
+  ensemble->add_option("CONFIG", config, "TOML config file")->check(CLI::ExistingFile);
+  ensemble->add_option("--runs", runs, "number of runs")->required();
+  ensemble->add_option("--jobs", jobs, "runs at a time (default: all cores)");
+  ensemble->add_option("--out", out, "ensemble directory (default runs/ensemble)");
+  ensemble->add_option("--set", sets, "override a config key: KEY=VALUE");
+  ensemble->add_flag("--quiet", quiet, "no messages");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "granseg: {}\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (*run) {
+      Config cfg = load(config, sets);
+      if (seed) cfg.run.seed = *seed;
+      RunOptions opt;
+      opt.out = out.empty() ? fs::path("runs/latest") : fs::path(out);
+      opt.threads = threads;
+      opt.quiet = quiet;
+      run_simulation(cfg, opt);
+      if (!quiet) fmt::print("granseg: run finished; outputs in {}\n", opt.out.string());
+    } else if (*resume) {
+      RunOptions opt;
+      opt.threads = threads;
+      opt.quiet = quiet;
+      resume_simulation(dir, cycles, opt);
+      if (!quiet) fmt::print("granseg: run finished; outputs in {}\n", dir);
+    } else if (*check) {
+      print_check(load(config, sets), config.empty() ? "<defaults>" : config);
+    } else if (*render) {
+      fmt::print("{}\n", render_run(dir, cycle, out).string());
+    } else if (*plot) {
+      std::vector<fs::path> paths(dirs.begin(), dirs.end());
+      plot_runs(paths, out);
+    } else if (*ensemble) {
+      run_ensemble(config, sets, runs, jobs, out.empty() ? fs::path("runs/ensemble") : fs::path(out), quiet);
+    }
+  } catch (const InputError& e) {
+    fmt::print(stderr, "granseg: {}\n", e.what());
+    return 2;
+  } catch (const InstabilityError& e) {
+    fmt::print(stderr, "granseg: unstable: {}\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "granseg: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,334 @@
+#include "app/run_driver.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cmath>
+#include <memory>
+
+#include "engine/engine.hpp"
+#include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
+#include "io/csv_writer.hpp"
+#include "io/errors.hpp"
+#include "io/run_json.hpp"
+#include "io/vtp.hpp"
+#include "io/xyz.hpp"
+#include "measure/observers.hpp"
+#include "scenario/config_parse.hpp"
+#include "scenario/scenario.hpp"
+
+namespace granseg {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+
+struct SignalGuard {
+  SignalGuard() {
+    g_stop_signal.store(0);
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+  }
+  ~SignalGuard() {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+};
+
+// Steps between events of an output written every `cycles` cycles.
+std::int64_t period_steps(const Config& c, double cycles) {
+  return std::max<std::int64_t>(1, steps_for_cycles(c, cycles));
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto t = static_cast<long long>(s + 0.5);
+  if (t >= 3600) return fmt::format("{}h{:02}m", t / 3600, (t / 60) % 60);
+  if (t >= 60) return fmt::format("{}m{:02}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+template <int D>
+class Driver {
+ public:
+  Driver(Config cfg, fs::path dir, const RunOptions& opt) : cfg_(std::move(cfg)), dir_(std::move(dir)), opt_(opt) {
+    derived_ = derive(cfg_);
+    cylinder_ = D == 3 && cfg_.system.geometry == Geometry::cylinder;
+    p_series_ = period_steps(cfg_, cfg_.output.series_every);
+    p_profile_ = period_steps(cfg_, cfg_.output.profile_every);
+    p_flow_ = period_steps(cfg_, cfg_.output.flow_every);
+    p_snapshot_ = period_steps(cfg_, cfg_.output.snapshot_every);
+    p_traj_ = period_steps(cfg_, cfg_.output.trajectory_every);
+    p_ckpt_ = period_steps(cfg_, cfg_.output.checkpoint_every);
+    p_sample_ = std::max<std::int64_t>(1, std::llround(derived_.steps_per_cycle / 10.0));
+    end_step_ = derived_.run_steps;
+  }
+
+  void start_fresh() {
+    fs::create_directories(dir_ / "snapshots");
+    fs::create_directories(dir_ / "checkpoint");
+    fs::create_directories(dir_ / "figures");
+    fs::remove(dir_ / "checkpoint" / "state.bin");
+    config_text_ = to_toml(cfg_);
+    write_file_atomic(dir_ / "config.toml", config_text_);
+    info_.start_time = iso_time_now();
+    auto params = make_engine_params<D>(cfg_);
+    State<D> s = make_initial_state<D>(cfg_, params);
+    engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(s));
+    init_observers();
+    open_writers(false);
+    set_status("running", "");
+    run_loop(engine_->state().step == 0);
+  }
+
+  void start_resumed(Checkpoint<D> ck) {
+    // The planned end may have moved (resume --cycles): the run's config says so.
+    config_text_ = to_toml(cfg_);
+    write_file_atomic(dir_ / "config.toml", config_text_);
+    info_.start_time = ck.start_time;
+    for (const auto& [name, bytes] : ck.csv_bytes) CsvWriter::truncate(dir_ / name, bytes);
+    auto params = make_engine_params<D>(cfg_);
+    engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(ck.state), true);
+    profile_ = ck.profile;
+    flow_ = ck.flow;
+    open_writers(true);
+    set_status("running", "");
+    run_loop(false);
+  }
+
+ private:
+  void init_observers() {
+    profile_.bins = cfg_.output.profile_bins;
+    profile_.radial = cylinder_;
+    profile_.lo = 0;
+    profile_.hi = cylinder_ ? 0.5 * cfg_.system.width : cfg_.system.width;
+    profile_.depth = D == 3 && !cylinder_ ? cfg_.system.depth : 1.0;
+    profile_.reset();
+    flow_.bin = cfg_.output.flow_bin;
+    flow_.z0 = -1.5;
+    flow_.bins = std::max(1, static_cast<int>(std::ceil((cfg_.system.height - flow_.z0) / flow_.bin)));
+    flow_.radial = cylinder_;
+    flow_.reset();
+  }
+
+  void open_writers(bool resume) {
+    std::vector<std::string> series{"cycle", "time", "com_large_x", "com_small_x", "com_large_z",
+                                    "com_small_z", "kinetic_energy", "max_overlap", "grains"};
+    if (cylinder_) { series.push_back("com_large_r"); series.push_back("com_small_r"); }
+    series_ = std::make_unique<CsvWriter>(dir_ / "series.csv", series, resume);
+    profiles_ = std::make_unique<CsvWriter>(
+        dir_ / "profiles.csv", std::vector<std::string>{"cycle", cylinder_ ? "r" : "x", "large", "small"}, resume);
+    flow_csv_ = std::make_unique<CsvWriter>(dir_ / "flow.csv", std::vector<std::string>{"cycle", "z", "vx"}, resume);
+    std::vector<std::string> traj{"id", "species", "cycle", "x"};
+    if (D == 3) traj.push_back("y");
+    traj.push_back("z");
+    traj_ = std::make_unique<CsvWriter>(dir_ / "trajectories.csv", traj, resume);
+  }
+
+  double cycle_of(std::int64_t step) const { return static_cast<double>(step) / derived_.steps_per_cycle; }
+
+  void run_loop(bool outputs_at_start) {
+    SignalGuard guard;
+    auto& s = engine_->state();
+    const auto t_start = std::chrono::steady_clock::now();
+    auto t_last = t_start;
+    const std::int64_t first = s.step;
+    try {
+      if (outputs_at_start) outputs(s.step);
+      while (s.step < end_step_) {
+        engine_->step();
+        if (s.step >= 0) outputs(s.step);
+        if (g_stop_signal.load() != 0) {
+          checkpoint();
+          set_status("stopped", fmt::format("stopped by signal {} at cycle {}", g_stop_signal.load(),
+                                            cycle_of(s.step)));
+          finish_progress();
+          return;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (now - t_last > std::chrono::seconds(1)) {
+          t_last = now;
+          progress(first, std::chrono::duration<double>(now - t_start).count());
+        }
+      }
+      if (s.step % p_ckpt_ != 0) checkpoint();
+      finish_progress();
+      set_status("finished", "");
+    } catch (const InstabilityError& e) {
+      finish_progress();
+      set_status("failed", e.what());
+      throw;
+    } catch (const OutputError& e) {
+      finish_progress();
+      try { set_status("failed", e.what()); } catch (...) {}
+      throw;
+    }
+  }
+
+  void outputs(std::int64_t step) {
+    auto& s = engine_->state();
+    if (step % p_sample_ == 0) {
+      profile_.sample(s);
+      flow_.sample(s);
+    }
+    if (step % p_series_ == 0) write_series(step);
+    if (step > 0 && step % p_profile_ == 0) write_profile(step);
+    if (step > 0 && step % p_flow_ == 0) write_flow(step);
+    if (step % p_traj_ == 0) write_trajectories(step);
+    if (step % p_snapshot_ == 0 || step == end_step_) write_snapshot(step);
+    if (step > 0 && step % p_ckpt_ == 0) checkpoint();
+  }
+
+  void write_series(std::int64_t step) {
+    const auto& s = engine_->state();
+    const SpeciesSummary m = summarise(s);
+    std::vector<double> row{cycle_of(step), s.time, m.com_large_x, m.com_small_x, m.com_large_z,
+                            m.com_small_z, m.kinetic_energy, engine_->last_max_overlap(),
+                            static_cast<double>(s.size())};
+    if (cylinder_) { row.push_back(m.com_large_r); row.push_back(m.com_small_r); }
+    series_->row_values(row);
+  }
+
+  void write_profile(std::int64_t step) {
+    const double n = static_cast<double>(std::max<std::int64_t>(1, profile_.samples));
+    for (int b = 0; b < profile_.bins; ++b) {
+      const double m = profile_.measure(b) * n;
+      const auto k = static_cast<std::size_t>(b);
+      profiles_->row_values(std::vector<double>{cycle_of(step), profile_.centre(b), profile_.large[k] / m,
+                                                profile_.small[k] / m});
+    }
+    profile_.reset();
+  }
+
+  void write_flow(std::int64_t step) {
+    for (int b = 0; b < flow_.bins; ++b) {
+      const auto k = static_cast<std::size_t>(b);
+      if (flow_.count[k] <= 0) continue;
+      flow_csv_->row_values(std::vector<double>{cycle_of(step), flow_.z0 + (b + 0.5) * flow_.bin,
+                                                flow_.sum_v[k] / flow_.count[k]});
+    }
+    flow_.reset();
+  }
+
+  void write_trajectories(std::int64_t step) {
+    const auto& s = engine_->state();
+    const double c = cycle_of(step);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (!is_tracked(cfg_.run.seed, s.id[i], cfg_.output.trajectory_fraction)) continue;
+      const char* sp = s.species[i] == Species::large ? "large" : "small";
+      if constexpr (D == 2) traj_->row(s.id[i], sp, c, s.pos[i][0], s.pos[i][1]);
+      else traj_->row(s.id[i], sp, c, s.pos[i][0], s.pos[i][1], s.pos[i][2]);
+    }
+  }
+
+  void write_snapshot(std::int64_t step) {
+    const auto& s = engine_->state();
+    const double c = cycle_of(step);
+    const auto name = fmt::format("{:08}", std::llround(c));
+    const bool periodic = cfg_.system.sides == Sides::periodic && !cylinder_;
+    write_file_atomic(dir_ / "snapshots" / (name + ".xyz"),
+                      format_xyz<D>(s, c, s.time, cfg_.system.width, cfg_.system.depth,
+                                    cfg_.system.height, periodic, D == 3 && !cylinder_));
+    write_file_atomic(dir_ / "snapshots" / (name + ".vtp"), format_vtp<D>(s, c));
+  }
+
+  void checkpoint() {
+    series_->sync(); profiles_->sync(); flow_csv_->sync(); traj_->sync();
+    Checkpoint<D> ck;
+    ck.config_toml = config_text_;
+    ck.state = engine_->state();
+    ck.profile = profile_;
+    ck.flow = flow_;
+    ck.csv_bytes = {{"series.csv", series_->bytes()}, {"profiles.csv", profiles_->bytes()},
+                    {"flow.csv", flow_csv_->bytes()}, {"trajectories.csv", traj_->bytes()}};
+    ck.start_time = info_.start_time;
+    write_file_atomic(dir_ / "checkpoint" / "state.bin", encode_checkpoint(ck));
+    set_status("running", "");
+  }
+
+  void set_status(const std::string& status, const std::string& message) {
+    info_.version = GRANSEG_VERSION;
+    info_.git_commit = GRANSEG_GIT;
+    info_.status = status;
+    info_.seed = cfg_.run.seed;
+    info_.threads = omp_get_max_threads();
+    info_.cycles_done = engine_ ? std::max(0.0, cycle_of(engine_->state().step)) : 0.0;
+    info_.cycles_planned = cfg_.run.cycles;
+    info_.end_time = status == "running" ? "" : iso_time_now();
+    info_.message = message;
+    info_.extra = {{"grains", static_cast<double>(engine_ ? engine_->state().size() : derived_.grains)},
+                   {"gamma", derived_.gamma},
+                   {"steps_per_cycle", derived_.steps_per_cycle}};
+    write_run_json(dir_ / "run.json", info_);
+  }
+
+  void progress(std::int64_t first, double elapsed) {
+    if (opt_.quiet || !opt_.progress || !isatty(STDERR_FILENO)) return;
+    const auto& s = engine_->state();
+    const double done = static_cast<double>(s.step - first);
+    const double rate = done / std::max(elapsed, 1e-9);  // steps per second
+    const double left = static_cast<double>(end_step_ - s.step) / std::max(rate, 1e-9);
+    const char* phase = s.step < 0 ? "settling" : "cycle";
+    fmt::print(stderr, "\r{} {:.0f}/{:.0f}  {:.1f} cycles/s  ETA {}   ", phase, cycle_of(s.step),
+               cfg_.run.cycles, rate / derived_.steps_per_cycle, format_duration(left));
+    progress_shown_ = true;
+  }
+  void finish_progress() {
+    if (progress_shown_) fmt::print(stderr, "\n");
+    progress_shown_ = false;
+  }
+
+  Config cfg_;
+  fs::path dir_;
+  RunOptions opt_;
+  Derived derived_;
+  bool cylinder_ = false;
+  std::string config_text_;
+  std::unique_ptr<Engine<D>> engine_;
+  ProfileAccumulator profile_;
+  FlowAccumulator flow_;
+  std::unique_ptr<CsvWriter> series_, profiles_, flow_csv_, traj_;
+  std::int64_t p_series_, p_profile_, p_flow_, p_snapshot_, p_traj_, p_ckpt_, p_sample_, end_step_;
+  RunInfo info_;
+  bool progress_shown_ = false;
+};
+
+}  // namespace
+
+int set_threads(int requested) {
+  const int n = requested > 0 ? requested : omp_get_num_procs();
+  omp_set_num_threads(n);
+  return n;
+}
+
+void run_simulation(const Config& cfg, const RunOptions& options) {
+  set_threads(options.threads > 0 ? options.threads : cfg.run.threads);
+  if (cfg.system.dimension == 2) Driver<2>(cfg, options.out, options).start_fresh();
+  else Driver<3>(cfg, options.out, options).start_fresh();
+}
+
+void resume_simulation(const fs::path& dir, std::optional<double> more_cycles, const RunOptions& options) {
+  const fs::path file = dir / "checkpoint" / "state.bin";
+  if (!fs::exists(file)) throw InputError(fmt::format("{}: no checkpoint to resume from", file.string()));
+  const std::string bytes = read_file(file);
+  auto go = [&](auto dim) {
+    constexpr int D = decltype(dim)::value;
+    Checkpoint<D> ck = decode_checkpoint<D>(bytes, file.string());
+    Config cfg = parse_config_string(ck.config_toml, {}, file.string());
+    const double done = static_cast<double>(ck.state.step) * cfg.run.dt * cfg.base.frequency;
+    if (more_cycles) cfg.run.cycles = done + *more_cycles;
+    set_threads(options.threads > 0 ? options.threads : cfg.run.threads);
+    Driver<D>(cfg, dir, options).start_resumed(std::move(ck));
+  };
+  if (checkpoint_dimension(bytes, file.string()) == 2) go(std::integral_constant<int, 2>{});
+  else go(std::integral_constant<int, 3>{});
+}
+
+}  // namespace granseg

@@ -1,0 +1,455 @@
+#include "engine/engine.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "io/errors.hpp"
+
+namespace granseg {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double cutoff_factor(const AnyLaw& law) {
+  return std::visit([](const auto& l) { return l.cutoff_factor(); }, law);
+}
+
+// The base grain's position in the profile plane and the unit normal from it to a
+// grain, for each mapping. Returns the distance.
+template <int D>
+struct PlanarMap {
+  double period;  // > 0: periodic in s
+  Vec<2> profile(const Vec<D>& r, double zb) const {
+    double s = r[0];
+    if (period > 0) s -= period * std::floor(s / period);
+    return Vec<2>{{s, r[D - 1] - zb}};
+  }
+  // d: separation in the profile plane (grain minus base point)
+  Vec<D> lift(const Vec<D>& /*r*/, const Vec<2>& d) const {
+    Vec<D> out{};
+    out[0] = d[0];
+    out[D - 1] = d[1];
+    return out;
+  }
+  double ds(double s_grain, double s_base) const {
+    double d = s_grain - s_base;
+    if (period > 0) d -= period * std::nearbyint(d / period);
+    return d;
+  }
+};
+
+template <int D>
+struct RadialMap {
+  Vec<2> profile(const Vec<D>& r, double zb) const {
+    return Vec<2>{{std::hypot(r[0], r[1]), r[D - 1] - zb}};
+  }
+  Vec<D> lift(const Vec<D>& r, const Vec<2>& d) const {
+    Vec<D> out{};
+    const double rho = std::hypot(r[0], r[1]);
+    // On the axis every direction of the ring is equally near: by symmetry the ring
+    // pushes only vertically, so the horizontal part is dropped.
+    if (rho > 1e-12) {
+      out[0] = d[0] * r[0] / rho;
+      out[1] = d[0] * r[1] / rho;
+    }
+    out[D - 1] = d[1];
+    return out;
+  }
+  double ds(double s_grain, double s_base) const { return s_grain - s_base; }
+};
+
+struct ForceTotals {
+  double max_overlap = 0;
+};
+
+// Force on grain i from one partner; accumulates into f and tq.
+template <int D, class Law>
+inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>& d, double r2,
+                        double sigma, double range2, const Vec<D>& v_ij, const Spin<D>& spin_half,
+                        double diameter_i, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
+  if (r2 >= range2) return;
+  const double r = std::sqrt(r2);
+  const Vec<D> n = d * (1.0 / r);
+  const ContactForce<D> c = contact_force(law, damp, n, r, sigma, v_ij, spin_half);
+  f += c.force;
+  tq += c.torque_per_diameter * diameter_i;
+  max_overlap = std::max(max_overlap, 1.0 - r / sigma);
+}
+
+// Base contact: the base grain has the base velocity, no spin, infinite mass.
+template <int D, class Law, class Map>
+inline void add_base_contact(const Law& law, const DampingParams& damp, const Map& map,
+                             const Vec<D>& r_i, const Vec<2>& q_i, const Vec<D>& v_i,
+                             const Spin<D>& w_i, double d_i, double s_k, double z_k, double d_b,
+                             double vb, double cf, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
+  const Vec<2> dq{{map.ds(q_i[0], s_k), q_i[1] - z_k}};
+  const double sigma = 0.5 * (d_i + d_b);
+  const double range = cf * sigma;
+  const double r2 = norm2(dq);
+  if (r2 >= range * range) return;
+  Vec<D> v_ij = v_i;
+  v_ij[D - 1] -= vb;
+  const Vec<D> d = map.lift(r_i, dq);
+  // For a torus the lifted separation has the profile-plane length (norm2(dq)).
+  add_contact<D>(law, damp, d, r2, sigma, range * range, v_ij, w_i * (0.5 * d_i), d_i, f, tq,
+                 max_overlap);
+}
+
+}  // namespace
+
+template <int D>
+Engine<D>::Engine(EngineParams<D> params, State<D> state, bool forces_valid)
+    : p_(std::move(params)), state_(std::move(state)) {
+  const double cf = cutoff_factor(p_.law);
+  // Grain grid: cells at least one interaction range + skin wide.
+  {
+    double lo[D], hi[D];
+    bool per[D];
+    for (int a = 0; a < D; ++a) {
+      lo[a] = p_.container.lo[a];
+      hi[a] = p_.container.hi[a];
+      per[a] = p_.container.periodic(a);
+    }
+    grain_grid_.configure(lo, hi, per, cf * p_.max_diameter + p_.skin);
+  }
+  if (p_.base.size() > 0) {
+    double smin = *std::min_element(p_.base.s.begin(), p_.base.s.end());
+    double smax = *std::max_element(p_.base.s.begin(), p_.base.s.end());
+    double zmin = *std::min_element(p_.base.z.begin(), p_.base.z.end());
+    double zmax = p_.base.top();
+    const double reach = cf * 0.5 * (p_.max_diameter + p_.base.diameter) + p_.skin;
+    double lo[2] = {p_.base_period > 0 ? 0.0 : smin - reach, zmin - reach};
+    double hi[2] = {p_.base_period > 0 ? p_.base_period : smax + reach, zmax + reach};
+    bool per[2] = {p_.base_period > 0, false};
+    base_grid_.configure(lo, hi, per, reach);
+    base_grid_.bin(p_.base.size(), [&](std::size_t k) { return Vec<2>{{p_.base.s[k], p_.base.z[k]}}; });
+  }
+  if (!forces_valid) compute_forces();
+}
+
+template <int D>
+void Engine<D>::state_changed() {
+  lists_valid_ = false;
+}
+
+template <int D>
+void Engine<D>::compute_forces() {
+  rebuild_grain_lists();
+  rebuild_base_lists();
+  lists_valid_ = true;
+  forces();
+}
+
+template <int D>
+void Engine<D>::step() {
+  auto t0 = Clock::now();
+  kick();
+  drift();
+  ++state_.step;
+  state_.time = static_cast<double>(state_.step) * p_.dt;
+  check_state_ok();
+  timings_.integrate += seconds_since(t0);
+
+  t0 = Clock::now();
+  if (p_.sort_every > 0 && state_.step % p_.sort_every == 0) spatial_sort();
+  maybe_rebuild();
+  timings_.neighbours += seconds_since(t0);
+
+  t0 = Clock::now();
+  forces();
+  timings_.forces += seconds_since(t0);
+
+  t0 = Clock::now();
+  kick();
+  timings_.integrate += seconds_since(t0);
+  ++timings_.steps;
+}
+
+template <int D>
+void Engine<D>::kick() {
+  const double h = 0.5 * p_.dt;
+  auto& s = state_;
+  const std::int64_t n = static_cast<std::int64_t>(s.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    s.vel[i] += s.force[i] * (h * s.inv_mass[i]);
+    s.spin[i] += s.torque[i] * (h * s.inv_inertia[i]);
+  }
+}
+
+template <int D>
+void Engine<D>::drift() {
+  auto& s = state_;
+  const double dt = p_.dt;
+  const double zb_next = p_.base.offset(static_cast<double>(s.step + 1) * dt);
+  const std::int64_t n = static_cast<std::int64_t>(s.size());
+  const bool have_refs = lists_valid_;
+  double dg = 0, db = 0;
+  const auto& box = p_.container;
+#pragma omp parallel for schedule(static) reduction(max : dg, db)
+  for (std::int64_t i = 0; i < n; ++i) {
+    s.pos[i] += s.vel[i] * dt;
+    box.enforce(s.pos[i], s.vel[i]);
+    if (have_refs) {
+      dg = std::max(dg, norm2(box.separation(s.pos[i], grain_ref_[i])));
+      Vec<D> rb = s.pos[i];
+      rb[D - 1] -= zb_next;
+      db = std::max(db, norm2(box.separation(rb, base_ref_[i])));
+    }
+  }
+  max_disp2_grain_ = dg;
+  max_disp2_base_ = db;
+}
+
+template <int D>
+void Engine<D>::check_state_ok() {
+  auto& s = state_;
+  const std::int64_t n = static_cast<std::int64_t>(s.size());
+  const double ztop = p_.container.hi[D - 1];
+  const double zfloor = p_.container.lo[D - 1];
+  std::int64_t first = n;
+#pragma omp parallel for schedule(static) reduction(min : first)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double z = s.pos[i][D - 1];
+    if (!finite(s.pos[i]) || !finite(s.vel[i]) || !finite(s.spin[i]) || z >= ztop || z < zfloor)
+      first = std::min(first, i);
+  }
+  if (first == n) return;
+  const auto i = static_cast<std::size_t>(first);
+  std::string why;
+  if (!finite(s.pos[i]) || !finite(s.vel[i]) || !finite(s.spin[i]))
+    why = "position, velocity or spin is not finite (dt too large for the contact stiffness?)";
+  else if (s.pos[i][D - 1] >= ztop)
+    why = fmt::format("reached the container top z = {} (raise system.height)", ztop);
+  else
+    why = fmt::format("fell through the base to z = {:.4g}", s.pos[i][D - 1]);
+  throw InstabilityError(fmt::format("grain id {} at step {} (time {:.6g}): {}", s.id[i], s.step,
+                                     s.time, why));
+}
+
+template <int D>
+void Engine<D>::maybe_rebuild() {
+  const double half = 0.5 * p_.skin;
+  if (!lists_valid_) {
+    rebuild_grain_lists();
+    rebuild_base_lists();
+    lists_valid_ = true;
+    return;
+  }
+  if (max_disp2_grain_ > half * half) rebuild_grain_lists();
+  if (max_disp2_base_ > half * half) rebuild_base_lists();
+}
+
+template <int D>
+void Engine<D>::spatial_sort() {
+  auto& s = state_;
+  grain_grid_.bin(s.size(), [&](std::size_t i) { return s.pos[i]; });
+  std::vector<std::uint32_t> order;
+  order.reserve(s.size());
+  for (std::uint32_t c = 0; c < grain_grid_.cells(); ++c)
+    order.insert(order.end(), grain_grid_.begin(c), grain_grid_.end(c));
+  s.permute(order);
+  lists_valid_ = false;
+}
+
+template <int D>
+void Engine<D>::rebuild_grain_lists() {
+  auto& s = state_;
+  const std::size_t n = s.size();
+  grain_grid_.bin(n, [&](std::size_t i) { return s.pos[i]; });
+  grain_ref_ = s.pos;
+  const double cf = cutoff_factor(p_.law);
+  const auto& box = p_.container;
+  while (true) {
+    const auto cap = static_cast<std::size_t>(grain_cap_);
+    grain_count_.assign(n, 0);
+    grain_nbr_.resize(n * cap);
+    bool overflow = false;
+    const std::int64_t nn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) reduction(|| : overflow)
+    for (std::int64_t ii = 0; ii < nn; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      std::uint32_t* row = grain_nbr_.data() + i * cap;
+      std::uint32_t count = 0;
+      const std::uint32_t c = grain_grid_.cell_of_item(i);
+      for (auto* cn = grain_grid_.neighbours_begin(c); cn != grain_grid_.neighbours_end(c); ++cn) {
+        for (auto* pj = grain_grid_.begin(*cn); pj != grain_grid_.end(*cn); ++pj) {
+          const std::uint32_t j = *pj;
+          if (j == i) continue;
+          const double reach = cf * 0.5 * (s.diameter[i] + s.diameter[j]) + p_.skin;
+          if (norm2(box.separation(s.pos[i], s.pos[j])) >= reach * reach) continue;
+          if (count == cap) { overflow = true; break; }
+          row[count++] = j;
+        }
+      }
+      // Sorted by partner index: the force sum then has the same order whichever
+      // list it came from (after a restart the lists are rebuilt from scratch).
+      std::sort(row, row + count);
+      grain_count_[i] = count;
+    }
+    if (!overflow) break;
+    grain_cap_ *= 2;
+  }
+  ++timings_.grain_rebuilds;
+}
+
+template <int D>
+void Engine<D>::rebuild_base_lists() {
+  auto& s = state_;
+  const std::size_t n = s.size();
+  const double zb = base_offset();
+  base_ref_ = s.pos;
+  for (auto& r : base_ref_) r[D - 1] -= zb;
+  base_count_.assign(n, 0);
+  if (p_.base.size() == 0) return;
+  const double cf = cutoff_factor(p_.law);
+  const double top = p_.base.top();
+  while (true) {
+    const auto cap = static_cast<std::size_t>(base_cap_);
+    base_nbr_.resize(n * cap);
+    bool overflow = false;
+    const std::int64_t nn = static_cast<std::int64_t>(n);
+    auto build = [&](const auto& map) {
+#pragma omp parallel for schedule(static) reduction(|| : overflow)
+      for (std::int64_t ii = 0; ii < nn; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
+        const Vec<2> q = map.profile(s.pos[i], zb);
+        std::uint32_t count = 0;
+        if (q[1] < top + reach) {
+          std::uint32_t* row = base_nbr_.data() + i * cap;
+          const std::uint32_t c = base_grid_.cell_of(q);
+          for (auto* cn = base_grid_.neighbours_begin(c); cn != base_grid_.neighbours_end(c); ++cn) {
+            for (auto* pk = base_grid_.begin(*cn); pk != base_grid_.end(*cn); ++pk) {
+              const std::uint32_t k = *pk;
+              const double dsv = map.ds(q[0], p_.base.s[k]);
+              const double dz = q[1] - p_.base.z[k];
+              if (dsv * dsv + dz * dz >= reach * reach) continue;
+              if (count == cap) { overflow = true; break; }
+              row[count++] = k;
+            }
+          }
+          std::sort(row, row + count);
+        }
+        base_count_[i] = count;
+      }
+    };
+    if (p_.mapping == BaseMapping::radial) build(RadialMap<D>{});
+    else build(PlanarMap<D>{p_.base_period});
+    if (!overflow) break;
+    base_cap_ *= 2;
+  }
+  ++timings_.base_rebuilds;
+}
+
+template <int D>
+void Engine<D>::forces() {
+  auto& s = state_;
+  const std::int64_t n = static_cast<std::int64_t>(s.size());
+  const double zb = base_offset();
+  const double vb = base_velocity();
+  const double cf = cutoff_factor(p_.law);
+  const auto& box = p_.container;
+  const auto& damp = p_.damping;
+  const auto& base = p_.base;
+  const double g = p_.g;
+  const auto gcap = static_cast<std::size_t>(grain_cap_);
+  const auto bcap = static_cast<std::size_t>(base_cap_);
+  double overlap = 0;
+  auto kernel = [&](const auto& law, const auto& map) {
+#pragma omp parallel for schedule(static) reduction(max : overlap)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      Vec<D> f{};
+      f[D - 1] = -g / s.inv_mass[i];
+      Spin<D> tq{};
+      const Vec<D> ri = s.pos[i];
+      const Vec<D> vi = s.vel[i];
+      const double di = s.diameter[i];
+      const Spin<D> wi = s.spin[i] * di;
+      const std::uint32_t* row = grain_nbr_.data() + i * gcap;
+      for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
+        const std::uint32_t j = row[k];
+        const Vec<D> d = box.separation(ri, s.pos[j]);
+        const double sigma = 0.5 * (di + s.diameter[j]);
+        const double range = cf * sigma;
+        add_contact<D>(law, damp, d, norm2(d), sigma, range * range, vi - s.vel[j],
+                       (wi + s.spin[j] * s.diameter[j]) * 0.5, di, f, tq, overlap);
+      }
+      if (base_count_[i] > 0) {
+        const Vec<2> q = map.profile(ri, zb);
+        const std::uint32_t* brow = base_nbr_.data() + i * bcap;
+        for (std::uint32_t k = 0; k < base_count_[i]; ++k) {
+          const std::uint32_t b = brow[k];
+          add_base_contact<D>(law, damp, map, ri, q, vi, s.spin[i], di, base.s[b], base.z[b],
+                              base.diameter, vb, cf, f, tq, overlap);
+        }
+      }
+      s.force[i] = f;
+      s.torque[i] = tq;
+    }
+  };
+  std::visit(
+      [&](const auto& law) {
+        if (p_.mapping == BaseMapping::radial) kernel(law, RadialMap<D>{});
+        else kernel(law, PlanarMap<D>{p_.base_period});
+      },
+      p_.law);
+  max_overlap_ = overlap;
+  if (overlap > p_.max_overlap)
+    throw InstabilityError(fmt::format(
+        "step {} (time {:.6g}): two grains overlap by {:.0f}% of their diameter (dt too large "
+        "for the contact stiffness?)",
+        s.step, s.time, 100.0 * overlap));
+}
+
+template <int D>
+void Engine<D>::compute_forces_reference() {
+  auto& s = state_;
+  const std::size_t n = s.size();
+  const double zb = base_offset();
+  const double vb = base_velocity();
+  const double cf = cutoff_factor(p_.law);
+  const auto& box = p_.container;
+  double overlap = 0;
+  auto kernel = [&](const auto& law, const auto& map) {
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec<D> f{};
+      f[D - 1] = -p_.g / s.inv_mass[i];
+      Spin<D> tq{};
+      const double di = s.diameter[i];
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const Vec<D> d = box.separation(s.pos[i], s.pos[j]);
+        const double sigma = 0.5 * (di + s.diameter[j]);
+        const double range = cf * sigma;
+        add_contact<D>(law, p_.damping, d, norm2(d), sigma, range * range, s.vel[i] - s.vel[j],
+                       (s.spin[i] * di + s.spin[j] * s.diameter[j]) * 0.5, di, f, tq, overlap);
+      }
+      const Vec<2> q = map.profile(s.pos[i], zb);
+      for (std::size_t b = 0; b < p_.base.size(); ++b)
+        add_base_contact<D>(law, p_.damping, map, s.pos[i], q, s.vel[i], s.spin[i], di,
+                            p_.base.s[b], p_.base.z[b], p_.base.diameter, vb, cf, f, tq, overlap);
+      s.force[i] = f;
+      s.torque[i] = tq;
+    }
+  };
+  std::visit(
+      [&](const auto& law) {
+        if (p_.mapping == BaseMapping::radial) kernel(law, RadialMap<D>{});
+        else kernel(law, PlanarMap<D>{p_.base_period});
+      },
+      p_.law);
+  max_overlap_ = overlap;
+}
+
+template class Engine<2>;
+template class Engine<3>;
+
+}  // namespace granseg

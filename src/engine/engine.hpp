@@ -1,0 +1,110 @@
+#pragma once
+// The time-stepping engine: neighbours -> forces -> integration, for D = 2 or 3.
+// One step reads like the physics (see step()): half kick, drift with the container
+// enforced, move the base, refresh neighbour lists when grains have moved half the
+// skin, forces at the new positions with the half-step velocities, half kick.
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "engine/cell_grid.hpp"
+#include "engine/state.hpp"
+#include "geometry/base_profile.hpp"
+#include "geometry/container.hpp"
+#include "model/contact.hpp"
+#include "model/normal_laws.hpp"
+
+namespace granseg {
+
+using AnyLaw = std::variant<WcaLaw, LinearLaw, HertzLaw>;
+
+// How a base profile point maps into the grains' space.
+enum class BaseMapping {
+  planar,  // s = x: base discs (2D) or rods along y (3D box)
+  radial   // s = distance from the z axis: tori (3D cylinder)
+};
+
+template <int D>
+struct EngineParams {
+  AnyLaw law = WcaLaw{};
+  DampingParams damping;
+  double g = 5.0;
+  double dt = 0.005;
+  double skin = 0.3;          // Verlet skin: lists hold pairs within range + skin
+  int sort_every = 2000;      // steps between spatial sorts of the grain arrays
+  double max_overlap = 0.9;   // a contact overlapping more than this share of sigma is fatal
+  Container<D> container;
+  BaseProfile base;           // empty: no base
+  BaseMapping mapping = BaseMapping::planar;
+  double base_period = 0.0;   // > 0: the profile is periodic in s with this period
+  double max_diameter = 1.0;  // largest grain the lists must serve (feed included)
+};
+
+struct StepTimings {
+  double forces = 0, neighbours = 0, integrate = 0;  // seconds
+  std::int64_t grain_rebuilds = 0, base_rebuilds = 0, steps = 0;
+};
+
+template <int D>
+class Engine {
+ public:
+  // forces_valid: the state's force/torque arrays already hold the forces of its
+  // current positions and velocities (a restart); otherwise they are computed.
+  Engine(EngineParams<D> params, State<D> state, bool forces_valid = false);
+
+  void step();
+  void advance(std::int64_t steps) { for (std::int64_t k = 0; k < steps; ++k) step(); }
+
+  State<D>& state() { return state_; }
+  const State<D>& state() const { return state_; }
+  const EngineParams<D>& params() const { return p_; }
+  double time() const { return state_.time; }
+  double base_offset() const { return p_.base.offset(state_.time); }
+  double base_velocity() const { return p_.base.velocity(state_.time); }
+  double last_max_overlap() const { return max_overlap_; }
+  const StepTimings& timings() const { return timings_; }
+  void reset_timings() { timings_ = {}; }
+
+  // After grains were added or removed from outside (feed, outlets).
+  void state_changed();
+  // Recomputes forces from scratch (lists rebuilt); for tests and restarts.
+  void compute_forces();
+
+  // The reference path: the same forces from an O(N^2) loop over all pairs and all
+  // base grains, no lists. Tests compare the optimised path against it.
+  void compute_forces_reference();
+
+ private:
+  void kick();
+  void drift();
+  void maybe_rebuild();
+  void rebuild_grain_lists();
+  void rebuild_base_lists();
+  void spatial_sort();
+  void forces();
+  void check_state_ok();
+
+  EngineParams<D> p_;
+  State<D> state_;
+
+  CellGrid<D> grain_grid_;
+  CellGrid<2> base_grid_;
+  int grain_cap_ = D == 2 ? 24 : 64;
+  int base_cap_ = D == 2 ? 16 : 24;
+  std::vector<std::uint32_t> grain_count_, grain_nbr_;  // fixed-capacity rows, sorted by j
+  std::vector<std::uint32_t> base_count_, base_nbr_;
+  std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
+  double max_disp2_grain_ = 0, max_disp2_base_ = 0;
+  bool lists_valid_ = false;
+  double max_overlap_ = 0;
+  std::int64_t bad_grain_ = -1;
+  std::string bad_reason_;
+  StepTimings timings_;
+};
+
+extern template class Engine<2>;
+extern template class Engine<3>;
+
+}  // namespace granseg

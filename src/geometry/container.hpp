@@ -1,0 +1,67 @@
+#pragma once
+// The container: per-axis boundaries of a box, or a cylinder around the z axis.
+// Side walls reflect grain centres (MODEL.md: a centre that crosses the wall is
+// mirrored back and its normal velocity reversed; no wall friction).
+#include <cmath>
+
+#include "model/vec.hpp"
+
+namespace granseg {
+
+enum class Boundary { open, walls, periodic };
+
+template <int D>
+struct Container {
+  static constexpr int Z = D - 1;
+  double lo[D]{}, hi[D]{};
+  Boundary kind[D]{};      // for z: open = base below, escape above is an error
+  bool cylinder = false;   // 3D only: reflecting wall at radius `radius` around x = y = 0
+  double radius = 0.0;
+
+  double length(int a) const { return hi[a] - lo[a]; }
+  bool periodic(int a) const { return kind[a] == Boundary::periodic; }
+
+  // Brings a grain back inside after a drift: periodic wrap or mirror reflection.
+  void enforce(Vec<D>& r, Vec<D>& v) const {
+    for (int a = 0; a < D; ++a) {
+      if (kind[a] == Boundary::periodic) {
+        const double L = hi[a] - lo[a];
+        if (r[a] < lo[a]) r[a] += L;
+        else if (r[a] >= hi[a]) r[a] -= L;
+      } else if (kind[a] == Boundary::walls) {
+        if (r[a] < lo[a]) { r[a] = 2.0 * lo[a] - r[a]; v[a] = -v[a]; }
+        else if (r[a] > hi[a]) { r[a] = 2.0 * hi[a] - r[a]; v[a] = -v[a]; }
+      }
+    }
+    if constexpr (D == 3) {
+      if (cylinder) reflect_radial(r, v);
+    }
+  }
+
+  // Minimum-image separation along periodic axes.
+  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
+    Vec<D> d = a - b;
+    for (int k = 0; k < D; ++k)
+      if (kind[k] == Boundary::periodic) {
+        const double L = hi[k] - lo[k];
+        d[k] -= L * std::nearbyint(d[k] / L);
+      }
+    return d;
+  }
+
+ private:
+  void reflect_radial(Vec<D>& r, Vec<D>& v) const {
+    const double rho2 = r[0] * r[0] + r[1] * r[1];
+    if (rho2 <= radius * radius) return;
+    const double rho = std::sqrt(rho2);
+    const double ex = r[0] / rho, ey = r[1] / rho;
+    const double scale = (2.0 * radius - rho) / rho;
+    r[0] *= scale;
+    r[1] *= scale;
+    const double vr = v[0] * ex + v[1] * ey;
+    v[0] -= 2.0 * vr * ex;
+    v[1] -= 2.0 * vr * ey;
+  }
+};
+
+}  // namespace granseg

@@ -1,0 +1,51 @@
+#pragma once
+// One contact between grain i and a partner j (another grain, or a base grain of
+// infinite mass that does not spin). The geometry is computed by the caller; this
+// function turns it into the force on i and the torque on i, following MODEL.md:
+//   f_r = F(r) n,  f_n = -gamma_n (v_ij . n) n,
+//   f_s = -min(mu |f_r + f_n|, gamma_s |v_s|) v_s / |v_s|,
+// with v_s the transverse part of the surfaces' relative velocity at the contact.
+// Written so that swapping i and j negates every input exactly and therefore the
+// output exactly: the pair forces are equal and opposite to the last bit.
+#include <algorithm>
+#include <cmath>
+
+#include "model/normal_laws.hpp"
+#include "model/vec.hpp"
+
+namespace granseg {
+
+struct DampingParams {
+  double gamma_n = 5.0;
+  double gamma_s = 5.0;
+  double mu = 0.5;
+  bool transverse = true;
+};
+
+template <int D>
+struct ContactForce {
+  Vec<D> force;       // on grain i
+  Spin<D> torque_per_diameter;  // torque on i is diameter_i * this; on j, diameter_j * this
+};
+
+// n: unit vector from j to i; r: centre distance (< range); sigma: mean diameter;
+// v_ij = v_i - v_j; spin_half = (sigma_i w_i + sigma_j w_j) / 2.
+template <NormalLaw Law, int D>
+inline ContactForce<D> contact_force(const Law& law, const DampingParams& p, const Vec<D>& n,
+                                     double r, double sigma, const Vec<D>& v_ij,
+                                     const Spin<D>& spin_half) {
+  const double normal = law.magnitude(r, sigma) - p.gamma_n * dot(v_ij, n);
+  ContactForce<D> out{n * normal, {}};
+  if (!p.transverse) return out;
+  const Vec<D> u = v_ij - spin_cross(spin_half, n);
+  const Vec<D> v_s = u - n * dot(u, n);
+  const double speed = norm(v_s);
+  if (speed == 0.0) return out;
+  const double magnitude = std::min(p.mu * std::abs(normal), p.gamma_s * speed);
+  const Vec<D> f_s = v_s * (-magnitude / speed);
+  out.force += f_s;
+  out.torque_per_diameter = cross(n, f_s) * -0.5;
+  return out;
+}
+
+}  // namespace granseg

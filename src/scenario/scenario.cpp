@@ -1,0 +1,238 @@
+#include "scenario/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "engine/random.hpp"
+#include "io/errors.hpp"
+#include "io/xyz.hpp"
+
+namespace granseg {
+namespace {
+
+double mean_size(const Config& c) {
+  const double shrink = 1.0 - 0.5 * c.grains.spread;  // mean of U[(1-spread) d, d]
+  return shrink * ((1.0 - c.grains.fraction) * c.grains.small.diameter +
+                   c.grains.fraction * c.grains.large.diameter);
+}
+
+double bed_area(const Config& c) {
+  if (c.system.dimension == 2) return c.system.width;
+  if (c.system.geometry == Geometry::cylinder) return std::numbers::pi * 0.25 * c.system.width * c.system.width;
+  return c.system.width * c.system.depth;
+}
+
+double largest_diameter(const Config& c) {
+  double d = std::max(c.grains.small.diameter, c.grains.large.diameter);
+  if (c.feed.enabled) d = std::max({d, c.feed.small.diameter, c.feed.large.diameter});
+  return d;
+}
+
+bool is_cylinder(const Config& c) { return c.system.dimension == 3 && c.system.geometry == Geometry::cylinder; }
+
+BaseProfile make_base(const Config& c) {
+  const bool cyl = is_cylinder(c);
+  const bool periodic = !cyl && c.system.sides == Sides::periodic;
+  const double span = cyl ? 0.5 * c.system.width : c.system.width;
+  BaseProfile b;
+  if (c.base.shape == BaseShape::flat) {
+    b = make_flat(span, c.base.grain_spacing, periodic);
+  } else {
+    SawtoothSpec spec;
+    spec.span = span;
+    spec.teeth = c.base.teeth;
+    spec.tooth_width = c.base.tooth_width;
+    spec.height = c.base.tooth_height;
+    spec.steep_fraction = c.base.steep_fraction;
+    spec.steep_first = cyl;  // steep faces look toward the axis: large grains go outward
+    spec.spacing = c.base.grain_spacing;
+    spec.periodic = periodic;
+    b = make_sawtooth(spec);
+  }
+  b.diameter = c.base.grain_diameter;
+  b.amplitude = c.base.amplitude;
+  b.frequency = c.base.frequency;
+  return b;
+}
+
+// Lattice sites in the horizontal plane (x in 2D; x, y in 3D), each at least
+// `a` from its neighbours and from the side walls.
+template <int D>
+std::vector<Vec<D>> horizontal_sites(const Config& c, double a) {
+  std::vector<Vec<D>> sites;
+  const double W = c.system.width;
+  if constexpr (D == 2) {
+    const int nx = std::max(1, static_cast<int>(std::floor(W / a)));
+    for (int k = 0; k < nx; ++k) sites.push_back(Vec<2>{{(k + 0.5) * W / nx, 0.0}});
+  } else if (is_cylinder(c)) {
+    const double R = 0.5 * W - 0.5 * a;
+    const int n = static_cast<int>(std::floor(R / a));
+    for (int i = -n; i <= n; ++i)
+      for (int j = -n; j <= n; ++j)
+        if (std::hypot(i * a, j * a) <= R) sites.push_back(Vec<3>{{i * a, j * a, 0.0}});
+  } else {
+    const int nx = std::max(1, static_cast<int>(std::floor(W / a)));
+    const int ny = std::max(1, static_cast<int>(std::floor(c.system.depth / a)));
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < ny; ++j)
+        sites.push_back(Vec<3>{{(i + 0.5) * W / nx, (j + 0.5) * c.system.depth / ny, 0.0}});
+  }
+  return sites;
+}
+
+template <int D>
+State<D> generate(const Config& c, const EngineParams<D>& p, const Derived& dv) {
+  const double a = 1.02 * largest_diameter(c);
+  const auto sites = horizontal_sites<D>(c, a);
+  const std::size_t n = dv.grains;
+  const std::size_t rows = (n + sites.size() - 1) / sites.size();
+  const double z0 = p.base.top() + 0.5 * p.base.diameter + 0.5 * a + 0.05;
+  const double ztop = z0 + static_cast<double>(rows - 1) * a;
+  if (ztop + a >= c.system.height)
+    throw InputError(fmt::format(
+        "config: {} grains do not fit: their starting lattice reaches z = {:.4g}, above "
+        "system.height = {} (lower grains.layers or raise system.height)",
+        n, ztop + a, c.system.height));
+  // Which lattice slots hold large grains: a random permutation from the seed.
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::vector<double> key(n);
+  for (std::size_t k = 0; k < n; ++k) key[k] = uniform(c.run.seed, Stream::species, k);
+  std::stable_sort(order.begin(), order.end(), [&](auto x, auto y) { return key[x] < key[y]; });
+  std::vector<char> large(n, 0);
+  for (std::size_t k = 0; k < dv.large; ++k) large[order[k]] = 1;
+
+  State<D> s;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Uniform4 u = uniform4(c.run.seed, Stream::sizes, k);
+    const Species sp = large[k] ? Species::large : Species::small;
+    const double nominal = large[k] ? c.grains.large.diameter : c.grains.small.diameter;
+    const double d = nominal * (1.0 - c.grains.spread * u.u[0]);
+    Vec<D> r = sites[k % sites.size()];
+    r[D - 1] = z0 + static_cast<double>(k / sites.size()) * a;
+    r[0] += (u.u[1] - 0.5) * (a - d);  // jitter inside the slot
+    if constexpr (D == 3) r[1] += (u.u[2] - 0.5) * (a - d);
+    s.add(sp, d, r, c.grains.density);
+    const Uniform4 v = uniform4(c.run.seed, Stream::velocities, k);
+    for (int q = 0; q < D; ++q) s.vel.back()[q] = 0.2 * (v.u[q] - 0.5);
+  }
+  return s;
+}
+
+template <int D>
+void check_initial(const Config& c, const EngineParams<D>& p, const State<D>& s, const std::string& file) {
+  if (s.size() == 0) throw InputError(fmt::format("{}: no grains", file));
+  const auto& box = p.container;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto& r = s.pos[i];
+    bool inside = r[D - 1] > box.lo[D - 1] && r[D - 1] < box.hi[D - 1];
+    for (int a = 0; a < D - 1; ++a)
+      if (!box.cylinder && box.kind[a] != Boundary::periodic && (r[a] < box.lo[a] || r[a] > box.hi[a]))
+        inside = false;
+    if constexpr (D == 3)
+      if (box.cylinder && std::hypot(r[0], r[1]) > box.radius) inside = false;
+    if (!inside)
+      throw InputError(fmt::format("{}: grain {} at ({}) lies outside the container", file, i,
+                                   fmt::join(r.c, ", ")));
+  }
+  // Overlaps: O(N^2) is fine for a one-off check of an input file of modest size;
+  // above that, a coarse sort along x keeps it near-linear.
+  std::vector<std::uint32_t> idx(s.size());
+  std::iota(idx.begin(), idx.end(), 0u);
+  std::sort(idx.begin(), idx.end(), [&](auto x, auto y) { return s.pos[x][0] < s.pos[y][0]; });
+  const double dmax = *std::max_element(s.diameter.begin(), s.diameter.end());
+  for (std::size_t a = 0; a < idx.size(); ++a)
+    for (std::size_t b = a + 1; b < idx.size(); ++b) {
+      const auto i = idx[a], j = idx[b];
+      if (s.pos[j][0] - s.pos[i][0] > dmax && !box.periodic(0)) break;
+      const double sigma = 0.5 * (s.diameter[i] + s.diameter[j]);
+      if (norm(box.separation(s.pos[i], s.pos[j])) < 0.75 * sigma)
+        throw InputError(fmt::format("{}: grains {} and {} overlap by more than 25% of their size",
+                                     file, i, j));
+    }
+  (void)c;
+}
+
+}  // namespace
+
+std::int64_t steps_for_cycles(const Config& cfg, double cycles) {
+  return std::llround(cycles / (cfg.base.frequency * cfg.run.dt));
+}
+
+Derived derive(const Config& c) {
+  Derived d;
+  const double w = 2.0 * std::numbers::pi * c.base.frequency;
+  d.gamma = c.gravity.g > 0 ? w * w * c.base.amplitude / c.gravity.g : INFINITY;
+  d.steps_per_cycle = 1.0 / (c.base.frequency * c.run.dt);
+  d.settle_steps = steps_for_cycles(c, c.run.settle_cycles);
+  d.run_steps = steps_for_cycles(c, c.run.cycles);
+  d.mean_diameter = mean_size(c);
+  d.bed_area = bed_area(c);
+  const double per = c.system.dimension == 2 ? d.mean_diameter : d.mean_diameter * d.mean_diameter;
+  d.grains = static_cast<std::size_t>(std::llround(c.grains.layers * d.bed_area / per));
+  d.large = static_cast<std::size_t>(std::llround(c.grains.fraction * static_cast<double>(d.grains)));
+  d.small = d.grains - d.large;
+  d.base_grains = make_base(c).size();
+  const double span = is_cylinder(c) ? 0.5 * c.system.width : c.system.width;
+  d.tooth_width = c.base.tooth_width > 0 ? c.base.tooth_width : span / c.base.teeth;
+  return d;
+}
+
+template <int D>
+EngineParams<D> make_engine_params(const Config& c) {
+  EngineParams<D> p;
+  switch (c.contact.law) {
+    case ContactLaw::wca: p.law = WcaLaw{c.contact.epsilon}; break;
+    case ContactLaw::linear: p.law = LinearLaw{c.contact.stiffness}; break;
+    case ContactLaw::hertz: p.law = HertzLaw{c.contact.stiffness}; break;
+  }
+  p.damping = {c.contact.gamma_n, c.contact.gamma_s, c.contact.mu, c.contact.transverse};
+  p.g = c.gravity.g;
+  p.dt = c.run.dt;
+  p.max_diameter = largest_diameter(c);
+  p.base = make_base(c);
+  auto& box = p.container;
+  const double W = c.system.width;
+  const Boundary side = c.system.sides == Sides::periodic ? Boundary::periodic : Boundary::walls;
+  if (is_cylinder(c)) {
+    box.cylinder = true;
+    box.radius = 0.5 * W;
+    for (int a = 0; a < 2; ++a) { box.lo[a] = -0.5 * W; box.hi[a] = 0.5 * W; box.kind[a] = Boundary::open; }
+    p.mapping = BaseMapping::radial;
+  } else {
+    box.lo[0] = 0; box.hi[0] = W; box.kind[0] = side;
+    if constexpr (D == 3) { box.lo[1] = 0; box.hi[1] = c.system.depth; box.kind[1] = Boundary::periodic; }
+    if (side == Boundary::periodic) p.base_period = W;
+  }
+  // Below the base's lowest reach a grain has fallen through it.
+  box.lo[D - 1] = -1.5;
+  box.hi[D - 1] = c.system.height;
+  box.kind[D - 1] = Boundary::open;
+  return p;
+}
+
+template <int D>
+State<D> make_initial_state(const Config& c, const EngineParams<D>& p) {
+  const Derived dv = derive(c);
+  State<D> s;
+  if (!c.initial.file.empty()) {
+    s = read_xyz<D>(c.initial.file, c.grains.density);
+    check_initial<D>(c, p, s, c.initial.file);
+  } else {
+    s = generate<D>(c, p, dv);
+  }
+  s.step = -dv.settle_steps;
+  s.time = static_cast<double>(s.step) * c.run.dt;
+  return s;
+}
+
+template EngineParams<2> make_engine_params<2>(const Config&);
+template EngineParams<3> make_engine_params<3>(const Config&);
+template State<2> make_initial_state<2>(const Config&, const EngineParams<2>&);
+template State<3> make_initial_state<3>(const Config&, const EngineParams<3>&);
+
+}  // namespace granseg
