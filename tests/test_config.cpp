@@ -173,7 +173,7 @@ TEST(Config, SetOverridesEachType) {
   EXPECT_FALSE(c.contact.transverse);
   EXPECT_DOUBLE_EQ(c.system.width, 200.0);
   EXPECT_EQ(c.run.seed, 42u);
-  EXPECT_EQ(c.initial.file, "start.xyz");
+  EXPECT_EQ(c.initial.file, (std::filesystem::current_path() / "start.xyz").string());
   EXPECT_EQ(c.output.profile_bins, 18);
 }
 
@@ -322,6 +322,14 @@ TEST(Config, FileResolvesRelativeInitialState) {
   EXPECT_EQ(c.initial.file, (dir / "start.xyz").string());
   EXPECT_EQ(c.base.teeth, 30);
   EXPECT_DOUBLE_EQ(c.base.frequency, 0.5);
+  // The written config names the same file when read from another folder.
+  const auto copy = dir / "sub" / "config.toml";
+  std::filesystem::create_directories(copy.parent_path());
+  std::ofstream(copy) << to_toml(c);
+  EXPECT_TRUE(parse_config_file(copy.string()) == c);
+  // A --set path is taken from the working directory.
+  EXPECT_EQ(parse_config_file(path.string(), {"initial.file=other.xyz"}).initial.file,
+            (std::filesystem::current_path() / "other.xyz").string());
   std::filesystem::remove_all(dir);
 }
 

@@ -610,6 +610,18 @@ void erase_path(toml::table& t, std::string_view dotted) {
   if (parent) parent->erase(leaf);
 }
 
+// Makes a relative [initial] file absolute, against `base` or (empty) the working
+// directory, so the written config.toml names the same file from wherever it is read.
+void resolve_initial_file(toml::table& t, const std::filesystem::path& base) {
+  auto* init = t["initial"]["file"].as_string();
+  if (!init || init->get().empty()) return;
+  const std::filesystem::path file(init->get());
+  if (file.is_absolute()) return;
+  std::error_code ec;
+  const auto full = base.empty() ? std::filesystem::absolute(file, ec) : base / file;
+  if (!ec) *init = full.lexically_normal().string();
+}
+
 void quote_into(std::string& out, std::string_view s) {
   out += '"';
   for (const char ch : s) {
@@ -647,19 +659,16 @@ Config parse_config_string(std::string_view toml_text, const std::vector<std::st
                            const std::string& source_name) {
   toml::table t = parse_table(toml_text, source_name);
   for (const auto& s : sets) apply_set(t, s);
+  resolve_initial_file(t, {});
   return build(t);
 }
 
 Config parse_config_file(const std::string& path, const std::vector<std::string>& sets) {
   toml::table t = parse_table(read_input_file(path, "config file"), path);
-  // A relative initial state is found beside the config, so a run directory's
-  // config.toml works from any working directory.
-  if (auto* init = t["initial"]["file"].as_string(); init && !init->get().empty()) {
-    const std::filesystem::path file(init->get());
-    if (file.is_relative())
-      *init = (std::filesystem::absolute(path).parent_path() / file).lexically_normal().string();
-  }
+  std::error_code ec;
+  resolve_initial_file(t, std::filesystem::absolute(path, ec).parent_path());  // beside the config
   for (const auto& s : sets) apply_set(t, s);
+  resolve_initial_file(t, {});  // a --set one: from the working directory
   return build(t);
 }
 

@@ -20,7 +20,9 @@ Config parse_config_string(std::string_view toml_text, const std::vector<std::st
                            const std::string& source_name = "<config>");
 
 // As parse_config_string, reading `path`; a missing or unreadable file is an InputError
-// naming it. A relative [initial] file is taken relative to the config file's folder.
+// naming it. A relative [initial] file in it is taken relative to the config file's
+// folder; one from text or --set, relative to the working directory. Either way the
+// resolved config holds it as an absolute path.
 Config parse_config_file(const std::string& path, const std::vector<std::string>& sets = {});
 
 // The paper's Fig. 2 system: the parse of an empty config.
