@@ -5,6 +5,7 @@
 
 #include <optional>
 
+#include "app/bench.hpp"
 #include "app/commands.hpp"
 #include "app/run_driver.hpp"
 #include "io/errors.hpp"
@@ -73,6 +74,18 @@ int main(int argc, char** argv) {
   ensemble->add_option("--set", sets, "override a config key: KEY=VALUE");
   ensemble->add_flag("--quiet", quiet, "no messages");
 
+  std::string system = "saw2d";
+  std::vector<int> bench_threads;
+  std::int64_t bench_steps = 5000, bench_warmup = 4000;
+  bool json = false;
+  auto* bench = app.add_subcommand("bench", "ns per particle-step on a standard system (saw2d, cyl3d)");
+  bench->add_option("--system", system, "saw2d (the Fig. 2 system) or cyl3d (3D grooved cylinder)");
+  bench->add_option("--threads", bench_threads, "thread counts to measure (default: 1 and all cores)");
+  bench->add_option("--steps", bench_steps, "timed steps (after the warm-up)");
+  bench->add_option("--warmup", bench_warmup, "untimed steps first (half settling, half driven)");
+  bench->add_option("--set", sets, "override a config key: KEY=VALUE");
+  bench->add_flag("--json", json, "one JSON object per measurement");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -109,6 +122,16 @@ int main(int argc, char** argv) {
     } else if (*plot) {
       std::vector<fs::path> paths(dirs.begin(), dirs.end());
       plot_runs(paths, out);
+    } else if (*bench) {
+      if (bench_threads.empty()) {
+        bench_threads.push_back(1);
+        if (set_threads(0) > 1) bench_threads.push_back(set_threads(0));
+      }
+      for (int t : bench_threads) {
+        const BenchResult r = run_bench(system, sets, t, bench_steps, bench_warmup);
+        fmt::print("{}\n", json ? format_bench_json(r) : format_bench_text(r));
+        std::fflush(stdout);
+      }
     } else if (*ensemble) {
       run_ensemble(config, sets, runs, jobs, out.empty() ? fs::path("runs/ensemble") : fs::path(out), quiet);
     }
