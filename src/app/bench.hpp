@@ -15,6 +15,7 @@ struct BenchResult {
   double forces = 0, neighbours = 0, integrate = 0;  // shares of the wall time
   double rebuild_interval = 0, base_rebuild_interval = 0;
   double rss_mib = 0;
+  double pairs_per_grain = 0, base_pairs_per_grain = 0;
 };
 
 // The --set overrides that make a named system (saw2d: the paper's Fig. 2 system;

@@ -59,6 +59,7 @@ BenchResult bench_one(const Config& cfg, const std::string& system, int threads,
   r.rebuild_interval = t.grain_rebuilds > 0 ? static_cast<double>(steps) / static_cast<double>(t.grain_rebuilds) : 0;
   r.base_rebuild_interval = t.base_rebuilds > 0 ? static_cast<double>(steps) / static_cast<double>(t.base_rebuilds) : 0;
   r.rss_mib = peak_rss_mib();
+  std::tie(r.pairs_per_grain, r.base_pairs_per_grain) = engine.list_sizes();
   return r;
 }
 
@@ -81,20 +82,22 @@ std::string format_bench_json(const BenchResult& r) {
       "{{\"system\": \"{}\", \"threads\": {}, \"grains\": {}, \"steps\": {}, \"seconds\": {:.6g}, "
       "\"ns_per_particle_step\": {:.6g}, \"particle_steps_per_second\": {:.6g}, \"steps_per_second\": {:.6g}, "
       "\"rebuild_interval\": {:.4g}, \"base_rebuild_interval\": {:.4g}, \"share_forces\": {:.3f}, "
-      "\"share_neighbours\": {:.3f}, \"share_integrate\": {:.3f}, \"peak_rss_mib\": {:.1f}}}",
+      "\"share_neighbours\": {:.3f}, \"share_integrate\": {:.3f}, \"peak_rss_mib\": {:.1f}, "
+      "\"pairs_per_grain\": {:.3f}, \"base_pairs_per_grain\": {:.3f}}}",
       r.system, r.threads, r.grains, r.steps, r.seconds, r.ns_per_particle_step, 1e9 / r.ns_per_particle_step,
       static_cast<double>(r.steps) / r.seconds, r.rebuild_interval, r.base_rebuild_interval, r.forces,
-      r.neighbours, r.integrate, r.rss_mib);
+      r.neighbours, r.integrate, r.rss_mib, r.pairs_per_grain, r.base_pairs_per_grain);
 }
 
 std::string format_bench_text(const BenchResult& r) {
   return fmt::format(
       "{:6} threads={} grains={} steps={}: {:.1f} ns/particle-step, {:.3g} particle-steps/s, {:.0f} steps/s; "
       "lists rebuilt every {:.1f} steps (base {:.1f}); forces {:.0f}%, neighbours {:.0f}%, integrate {:.0f}%; "
-      "peak memory {:.0f} MiB ({:.0f} bytes/grain upper bound)",
+      "peak memory {:.0f} MiB ({:.0f} bytes/grain upper bound); list pairs/grain {:.2f}, base {:.2f}",
       r.system, r.threads, r.grains, r.steps, r.ns_per_particle_step, 1e9 / r.ns_per_particle_step,
       static_cast<double>(r.steps) / r.seconds, r.rebuild_interval, r.base_rebuild_interval, 100 * r.forces,
-      100 * r.neighbours, 100 * r.integrate, r.rss_mib, r.rss_mib * 1048576.0 / static_cast<double>(r.grains));
+      100 * r.neighbours, 100 * r.integrate, r.rss_mib, r.rss_mib * 1048576.0 / static_cast<double>(r.grains),
+      r.pairs_per_grain, r.base_pairs_per_grain);
 }
 
 }  // namespace granseg

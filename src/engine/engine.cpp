@@ -70,7 +70,7 @@ struct ForceTotals {
 
 // Force on grain i from one partner; accumulates into f and tq.
 template <int D, class Law>
-inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>& d, double r2,
+[[gnu::always_inline]] inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>& d, double r2,
                         double sigma, double range2, const Vec<D>& v_ij, const Spin<D>& spin_half,
                         double diameter_i, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
   if (r2 >= range2) return;
@@ -84,7 +84,7 @@ inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>&
 
 // Base contact: the base grain has the base velocity, no spin, infinite mass.
 template <int D, class Law, class Map>
-inline void add_base_contact(const Law& law, const DampingParams& damp, const Map& map,
+[[gnu::always_inline]] inline void add_base_contact(const Law& law, const DampingParams& damp, const Map& map,
                              const Vec<D>& r_i, const Vec<2>& q_i, const Vec<D>& v_i,
                              const Spin<D>& w_i, double d_i, double s_k, double z_k, double d_b,
                              double vb, double cf, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
@@ -134,6 +134,15 @@ Engine<D>::Engine(EngineParams<D> params, State<D> state, bool forces_valid)
 }
 
 template <int D>
+std::pair<double, double> Engine<D>::list_sizes() const {
+  double g = 0, b = 0;
+  for (auto c : grain_count_) g += c;
+  for (auto c : base_count_) b += c;
+  const double n = static_cast<double>(std::max<std::size_t>(1, state_.size()));
+  return {g / n, b / n};
+}
+
+template <int D>
 void Engine<D>::state_changed() {
   lists_valid_ = false;
 }
@@ -153,7 +162,6 @@ void Engine<D>::step() {
   drift();
   ++state_.step;
   state_.time = static_cast<double>(state_.step) * p_.dt;
-  check_state_ok();
   timings_.integrate += seconds_since(t0);
 
   t0 = Clock::now();
@@ -190,12 +198,18 @@ void Engine<D>::drift() {
   const double zb_next = p_.base.offset(static_cast<double>(s.step + 1) * dt);
   const std::int64_t n = static_cast<std::int64_t>(s.size());
   const bool have_refs = lists_valid_;
+  const double ztop = p_.container.hi[D - 1];
+  const double zfloor = p_.container.lo[D - 1];
   double dg = 0, db = 0;
+  std::int64_t first_bad = n;
   const auto& box = p_.container;
-#pragma omp parallel for schedule(static) reduction(max : dg, db)
+#pragma omp parallel for schedule(static) reduction(max : dg, db) reduction(min : first_bad)
   for (std::int64_t i = 0; i < n; ++i) {
     s.pos[i] += s.vel[i] * dt;
     box.enforce(s.pos[i], s.vel[i]);
+    const double z = s.pos[i][D - 1];
+    // Written so that a NaN fails the test too.
+    if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
     if (have_refs) {
       dg = std::max(dg, norm2(box.separation(s.pos[i], grain_ref_[i])));
       Vec<D> rb = s.pos[i];
@@ -205,32 +219,29 @@ void Engine<D>::drift() {
   }
   max_disp2_grain_ = dg;
   max_disp2_base_ = db;
+  if (first_bad < n || !std::isfinite(dg) || !std::isfinite(db)) report_bad_state();
 }
 
 template <int D>
-void Engine<D>::check_state_ok() {
-  auto& s = state_;
-  const std::int64_t n = static_cast<std::int64_t>(s.size());
+void Engine<D>::report_bad_state() const {
+  const auto& s = state_;
   const double ztop = p_.container.hi[D - 1];
   const double zfloor = p_.container.lo[D - 1];
-  std::int64_t first = n;
-#pragma omp parallel for schedule(static) reduction(min : first)
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
     const double z = s.pos[i][D - 1];
-    if (!finite(s.pos[i]) || !finite(s.vel[i]) || !finite(s.spin[i]) || z >= ztop || z < zfloor)
-      first = std::min(first, i);
+    std::string why;
+    if (!finite(s.pos[i]) || !finite(s.vel[i]) || !finite(s.spin[i]))
+      why = "position, velocity or spin is not finite (dt too large for the contact stiffness?)";
+    else if (z >= ztop)
+      why = fmt::format("reached the container top z = {} (raise system.height)", ztop);
+    else if (z < zfloor)
+      why = fmt::format("fell through the base to z = {:.4g}", z);
+    else
+      continue;
+    throw InstabilityError(fmt::format("grain id {} at step {} (time {:.6g}): {}", s.id[i], s.step + 1,
+                                       static_cast<double>(s.step + 1) * p_.dt, why));
   }
-  if (first == n) return;
-  const auto i = static_cast<std::size_t>(first);
-  std::string why;
-  if (!finite(s.pos[i]) || !finite(s.vel[i]) || !finite(s.spin[i]))
-    why = "position, velocity or spin is not finite (dt too large for the contact stiffness?)";
-  else if (s.pos[i][D - 1] >= ztop)
-    why = fmt::format("reached the container top z = {} (raise system.height)", ztop);
-  else
-    why = fmt::format("fell through the base to z = {:.4g}", s.pos[i][D - 1]);
-  throw InstabilityError(fmt::format("grain id {} at step {} (time {:.6g}): {}", s.id[i], s.step,
-                                     s.time, why));
+  throw InstabilityError(fmt::format("step {}: a grain moved by a non-finite distance", s.step + 1));
 }
 
 template <int D>
@@ -277,25 +288,42 @@ void Engine<D>::rebuild_grain_lists() {
       const auto i = static_cast<std::size_t>(ii);
       std::uint32_t* row = grain_nbr_.data() + i * cap;
       std::uint32_t count = 0;
+      const Vec<D> ri = s.pos[i];
+      const double di = s.diameter[i];
       const std::uint32_t c = grain_grid_.cell_of_item(i);
       for (auto* cn = grain_grid_.neighbours_begin(c); cn != grain_grid_.neighbours_end(c); ++cn) {
         for (auto* pj = grain_grid_.begin(*cn); pj != grain_grid_.end(*cn); ++pj) {
           const std::uint32_t j = *pj;
-          if (j == i) continue;
-          const double reach = cf * 0.5 * (s.diameter[i] + s.diameter[j]) + p_.skin;
-          if (norm2(box.separation(s.pos[i], s.pos[j])) >= reach * reach) continue;
+          if (j <= i) continue;
+          const double reach = cf * 0.5 * (di + s.diameter[j]) + p_.skin;
+          if (norm2(box.separation(ri, s.pos[j])) >= reach * reach) continue;
           if (count == cap) { overflow = true; break; }
           row[count++] = j;
         }
       }
-      // Sorted by partner index: the force sum then has the same order whichever
-      // list it came from (after a restart the lists are rebuilt from scratch).
+      // Sorted by partner: the force sum then has one order whichever list it came
+      // from (after a restart the lists are rebuilt from scratch).
       std::sort(row, row + count);
       grain_count_[i] = count;
     }
     if (!overflow) break;
     grain_cap_ *= 2;
   }
+  // The transpose: for each grain, the pairs in which it is the higher partner, in
+  // ascending order of the lower one (rows are visited in ascending i).
+  const auto cap = static_cast<std::size_t>(grain_cap_);
+  lower_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = 0; k < grain_count_[i]; ++k) ++lower_start_[grain_nbr_[i * cap + k] + 1];
+  for (std::size_t i = 0; i < n; ++i) lower_start_[i + 1] += lower_start_[i];
+  lower_pair_.resize(lower_start_[n]);
+  std::vector<std::uint32_t> fill(lower_start_.begin(), lower_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = 0; k < grain_count_[i]; ++k)
+      lower_pair_[fill[grain_nbr_[i * cap + k]]++] = static_cast<std::uint32_t>(i * cap + k);
+  pair_force_.resize(n * cap);
+  pair_torque_.resize(n * cap);
+  pair_on_.resize(n * cap);
   ++timings_.grain_rebuilds;
 }
 
@@ -363,36 +391,68 @@ void Engine<D>::forces() {
   const auto bcap = static_cast<std::size_t>(base_cap_);
   double overlap = 0;
   auto kernel = [&](const auto& law, const auto& map) {
-#pragma omp parallel for schedule(static) reduction(max : overlap)
-    for (std::int64_t ii = 0; ii < n; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      Vec<D> f{};
-      f[D - 1] = -g / s.inv_mass[i];
-      Spin<D> tq{};
-      const Vec<D> ri = s.pos[i];
-      const Vec<D> vi = s.vel[i];
-      const double di = s.diameter[i];
-      const Spin<D> wi = s.spin[i] * di;
-      const std::uint32_t* row = grain_nbr_.data() + i * gcap;
-      for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
-        const std::uint32_t j = row[k];
-        const Vec<D> d = box.separation(ri, s.pos[j]);
-        const double sigma = 0.5 * (di + s.diameter[j]);
-        const double range = cf * sigma;
-        add_contact<D>(law, damp, d, norm2(d), sigma, range * range, vi - s.vel[j],
-                       (wi + s.spin[j] * s.diameter[j]) * 0.5, di, f, tq, overlap);
-      }
-      if (base_count_[i] > 0) {
-        const Vec<2> q = map.profile(ri, zb);
-        const std::uint32_t* brow = base_nbr_.data() + i * bcap;
-        for (std::uint32_t k = 0; k < base_count_[i]; ++k) {
-          const std::uint32_t b = brow[k];
-          add_base_contact<D>(law, damp, map, ri, q, vi, s.spin[i], di, base.s[b], base.z[b],
-                              base.diameter, vb, cf, f, tq, overlap);
+#pragma omp parallel reduction(max : overlap)
+    {
+      // Pass 1: each pair once, into the pair buffers.
+#pragma omp for schedule(static)
+      for (std::int64_t ii = 0; ii < n; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        const Vec<D> ri = s.pos[i];
+        const Vec<D> vi = s.vel[i];
+        const double di = s.diameter[i];
+        const Spin<D> wi = s.spin[i] * di;
+        const std::size_t base_p = i * gcap;
+        for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
+          const std::size_t p = base_p + k;
+          const std::uint32_t j = grain_nbr_[p];
+          const Vec<D> d = box.separation(ri, s.pos[j]);
+          const double sigma = 0.5 * (di + s.diameter[j]);
+          const double range = cf * sigma;
+          const double r2 = norm2(d);
+          if (r2 >= range * range) { pair_on_[p] = 0; continue; }
+          const double r = std::sqrt(r2);
+          const ContactForce<D> c = contact_force(law, damp, d * (1.0 / r), r, sigma, vi - s.vel[j],
+                                                  (wi + s.spin[j] * s.diameter[j]) * 0.5);
+          pair_force_[p] = c.force;
+          pair_torque_[p] = c.torque_per_diameter;
+          pair_on_[p] = 1;
+          overlap = std::max(overlap, 1.0 - r / sigma);
         }
       }
-      s.force[i] = f;
-      s.torque[i] = tq;
+      // Pass 2: per grain, gravity, then partners in ascending order, then the base.
+#pragma omp for schedule(static)
+      for (std::int64_t ii = 0; ii < n; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        Vec<D> f{};
+        f[D - 1] = -g / s.inv_mass[i];
+        Spin<D> tq{};
+        const double di = s.diameter[i];
+        for (std::uint32_t q = lower_start_[i]; q < lower_start_[i + 1]; ++q) {
+          const std::uint32_t p = lower_pair_[q];
+          if (!pair_on_[p]) continue;
+          f -= pair_force_[p];
+          tq += pair_torque_[p] * di;
+        }
+        const std::size_t base_p = i * gcap;
+        for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
+          const std::size_t p = base_p + k;
+          if (!pair_on_[p]) continue;
+          f += pair_force_[p];
+          tq += pair_torque_[p] * di;
+        }
+        if (base_count_[i] > 0) {
+          const Vec<D> ri = s.pos[i];
+          const Vec<2> q = map.profile(ri, zb);
+          const std::uint32_t* brow = base_nbr_.data() + i * bcap;
+          for (std::uint32_t k = 0; k < base_count_[i]; ++k) {
+            const std::uint32_t b = brow[k];
+            add_base_contact<D>(law, damp, map, ri, q, s.vel[i], s.spin[i], di, base.s[b], base.z[b],
+                                base.diameter, vb, cf, f, tq, overlap);
+          }
+        }
+        s.force[i] = f;
+        s.torque[i] = tq;
+      }
     }
   };
   std::visit(

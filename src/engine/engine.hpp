@@ -65,6 +65,8 @@ class Engine {
   double base_velocity() const { return p_.base.velocity(state_.time); }
   double last_max_overlap() const { return max_overlap_; }
   const StepTimings& timings() const { return timings_; }
+  // Mean list entries per grain: grain pairs (each pair once) and base partners.
+  std::pair<double, double> list_sizes() const;
   void reset_timings() { timings_ = {}; }
 
   // After grains were added or removed from outside (feed, outlets).
@@ -84,7 +86,7 @@ class Engine {
   void rebuild_base_lists();
   void spatial_sort();
   void forces();
-  void check_state_ok();
+  [[noreturn]] void report_bad_state() const;
 
   EngineParams<D> p_;
   State<D> state_;
@@ -93,14 +95,20 @@ class Engine {
   CellGrid<2> base_grid_;
   int grain_cap_ = D == 2 ? 24 : 64;
   int base_cap_ = D == 2 ? 16 : 24;
-  std::vector<std::uint32_t> grain_count_, grain_nbr_;  // fixed-capacity rows, sorted by j
+  // Half lists: row i holds the partners j > i (sorted), in fixed-capacity rows; pair
+  // p = i * cap + k. Each pair's force is computed once into the pair buffers and then
+  // gathered per grain in ascending partner order (lower partners via lower_*), which
+  // is exactly the order, and so the bits, of a full loop over partners.
+  std::vector<std::uint32_t> grain_count_, grain_nbr_;
+  std::vector<std::uint32_t> lower_start_, lower_pair_;
+  std::vector<Vec<D>> pair_force_;
+  std::vector<Spin<D>> pair_torque_;
+  std::vector<std::uint8_t> pair_on_;
   std::vector<std::uint32_t> base_count_, base_nbr_;
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   double max_disp2_grain_ = 0, max_disp2_base_ = 0;
   bool lists_valid_ = false;
   double max_overlap_ = 0;
-  std::int64_t bad_grain_ = -1;
-  std::string bad_reason_;
   StepTimings timings_;
 };
 

@@ -38,13 +38,15 @@ struct Container {
     }
   }
 
-  // Minimum-image separation along periodic axes.
-  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
+  // Minimum-image separation along periodic axes (both points inside the box, so
+  // one shift by the period is enough).
+  [[gnu::always_inline]] Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
     Vec<D> d = a - b;
     for (int k = 0; k < D; ++k)
       if (kind[k] == Boundary::periodic) {
         const double L = hi[k] - lo[k];
-        d[k] -= L * std::nearbyint(d[k] / L);
+        if (d[k] > 0.5 * L) d[k] -= L;
+        else if (d[k] < -0.5 * L) d[k] += L;
       }
     return d;
   }

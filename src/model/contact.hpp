@@ -31,7 +31,7 @@ struct ContactForce {
 // n: unit vector from j to i; r: centre distance (< range); sigma: mean diameter;
 // v_ij = v_i - v_j; spin_half = (sigma_i w_i + sigma_j w_j) / 2.
 template <NormalLaw Law, int D>
-inline ContactForce<D> contact_force(const Law& law, const DampingParams& p, const Vec<D>& n,
+[[gnu::always_inline]] inline ContactForce<D> contact_force(const Law& law, const DampingParams& p, const Vec<D>& n,
                                      double r, double sigma, const Vec<D>& v_ij,
                                      const Spin<D>& spin_half) {
   const double normal = law.magnitude(r, sigma) - p.gamma_n * dot(v_ij, n);

@@ -77,6 +77,7 @@ struct RunConfig {
   std::uint64_t seed = 1;
   double settle_cycles = 20.0;  // settling with the base at rest, before vibration starts
   int threads = 0;              // 0: all the machine's cores
+  double skin = 0.3;            // neighbour-list skin (speed only: results do not depend on it)
   bool operator==(const RunConfig&) const = default;
 };
 

@@ -193,6 +193,7 @@ EngineParams<D> make_engine_params(const Config& c) {
   p.damping = {c.contact.gamma_n, c.contact.gamma_s, c.contact.mu, c.contact.transverse};
   p.g = c.gravity.g;
   p.dt = c.run.dt;
+  p.skin = c.run.skin;
   p.max_diameter = largest_diameter(c);
   p.base = make_base(c);
   auto& box = p.container;
