@@ -35,3 +35,15 @@ void average_runs(const std::vector<std::filesystem::path>& run_dirs, const std:
 std::filesystem::path self_executable();
 
 }  // namespace granseg
+
+namespace granseg {
+
+// `granseg paper FIG [--quick]`: runs the experiment behind a paper figure (fig1 ...
+// fig5, flow, laws, separator) into `out` and draws it. jobs: runs at a time (0: cores).
+void run_paper(const std::string& figure, bool quick, const std::filesystem::path& out, int jobs);
+
+// `granseg sweep SWEEP.toml`: a grid of ensembles into `out`, `jobs` runs at a time;
+// under mpirun the runs spread over the ranks.
+void run_sweep(const std::string& sweep_file, const std::filesystem::path& out, int jobs);
+
+}  // namespace granseg
