@@ -1,3 +1,7 @@
 add_executable(granseg_microbench bench_kernels.cpp)
 target_link_libraries(granseg_microbench PRIVATE granseg_core benchmark::benchmark)
 set_target_properties(granseg_microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(granseg_dt_study dt_study.cpp)
+target_link_libraries(granseg_dt_study PRIVATE granseg_core)
+set_target_properties(granseg_dt_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs what granseg needs from Debian's archive (Debian 12), as root.
+# Skips apt entirely when everything is already there.
+set -euo pipefail
+packages=(
+  cmake ninja-build g++ pkg-config git
+  libtomlplusplus-dev libcli11-dev libfmt-dev librandom123-dev libcairo2-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-matplotlib python3-numpy python3-ase
+  povray libopenmpi-dev openmpi-bin
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
