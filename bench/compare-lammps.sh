@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# granseg vs LAMMPS (GRANULAR package) on the paper's 2D sawtooth system, measured
+# side by side in one go, with the anchor input in ../shared/anchors/lammps.
+#   bench/compare-lammps.sh [STEPS] [THREADS...]
+# Prints each figure (ns per particle-step over the timed segment) and the ratio.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+steps=${1:-50000}
+shift || true
+threads=("${@:-1}")
+anchors=${GRANSEG_ANCHORS:-$(cd .. && pwd)/shared/anchors/lammps}
+[[ -f "$anchors/in.saw2d" ]] || { echo "compare-lammps: no anchor input at $anchors (set GRANSEG_ANCHORS)" >&2; exit 2; }
+command -v lmp >/dev/null || { export DEBIAN_FRONTEND=noninteractive; apt-get update -qq; apt-get install -y -qq lammps; }
+[[ -x build/granseg ]] || bash scripts/build.sh
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+/usr/bin/python3 "$anchors/gen_saw2d.py" 1440 12345 > "$work/data.saw2d"
+run_lammps() {  # $1 = MPI ranks
+  local log="$work/lammps-$1.log"
+  if [[ $1 == 1 ]]; then
+    lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" -var nsettle0 4000 -var nsettle 10000 \
+      -var nprod "$steps" -var final "$work/final.dump" -log "$log" -screen none
+  else
+    mpirun -np "$1" --oversubscribe --allow-run-as-root lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" \
+      -var nsettle0 4000 -var nsettle 10000 -var nprod "$steps" -var final "$work/final.dump" -log "$log" -screen none
+  fi
+  # The timed segment is the last run: "Loop time of T on P procs for N steps with A atoms".
+  local t
+  t=$(grep "^Loop time of" "$log" | tail -1 | awk '{print $4}')
+  awk -v t="$t" -v n="$steps" 'BEGIN { printf "%.1f\n", t / (1440 * n) * 1e9 }'
+}
+run_granseg() {  # $1 = threads
+  build/granseg bench --system saw2d --threads "$1" --steps "$steps" --warmup 14000 --json \
+    --set contact.law=linear --set contact.stiffness=100 --set run.dt=0.005 |
+    /usr/bin/python3 -c 'import json,sys; print("%.1f" % json.loads(sys.stdin.readline())["ns_per_particle_step"])'
+}
+printf "%-34s %12s\n" "system saw2d, $steps timed steps" "ns/particle-step"
+for t in "${threads[@]}"; do
+  l=$(run_lammps "$t")
+  g=$(run_granseg "$t")
+  printf "%-34s %12s\n" "LAMMPS, $t MPI rank(s)" "$l" "granseg, $t thread(s)" "$g"
+  awk -v l="$l" -v g="$g" -v t="$t" 'BEGIN { printf "%-34s %12.2fx\n", "speed-up at " t " (LAMMPS / granseg)", l / g }'
+done
