@@ -202,11 +202,19 @@ void Engine<D>::drift() {
   const double zfloor = p_.container.lo[D - 1];
   double dg = 0, db = 0;
   std::int64_t first_bad = n;
+  int any_exit = 0;
   const auto& box = p_.container;
-#pragma omp parallel for schedule(static) reduction(max : dg, db) reduction(min : first_bad)
+  const bool openings = !box.openings.empty();
+  if (openings) exit_of_.assign(s.size(), -1);
+#pragma omp parallel for schedule(static) reduction(max : dg, db, any_exit) reduction(min : first_bad)
   for (std::int64_t i = 0; i < n; ++i) {
     s.pos[i] += s.vel[i] * dt;
-    box.enforce(s.pos[i], s.vel[i]);
+    const int gone = box.enforce(s.pos[i], s.vel[i]);
+    if (gone >= 0) {
+      exit_of_[static_cast<std::size_t>(i)] = gone;
+      any_exit = 1;
+      continue;
+    }
     const double z = s.pos[i][D - 1];
     // Written so that a NaN fails the test too.
     if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
@@ -220,6 +228,20 @@ void Engine<D>::drift() {
   max_disp2_grain_ = dg;
   max_disp2_base_ = db;
   if (first_bad < n || !std::isfinite(dg) || !std::isfinite(db)) report_bad_state();
+  if (any_exit) remove_exited();
+}
+
+template <int D>
+void Engine<D>::remove_exited() {
+  auto& s = state_;
+  std::vector<char> gone(s.size(), 0);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (exit_of_[i] >= 0) {
+      gone[i] = 1;
+      exits_.push_back({exit_of_[i], s.species[i], s.id[i]});
+    }
+  s.remove_if(gone);
+  lists_valid_ = false;
 }
 
 template <int D>

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -69,8 +70,13 @@ class Engine {
   std::pair<double, double> list_sizes() const;
   void reset_timings() { timings_ = {}; }
 
-  // After grains were added or removed from outside (feed, outlets).
+  // After grains were added or removed from outside (feed).
   void state_changed();
+
+  // Grains that left through the container's openings since the last call, in the
+  // order they left: (opening index, species, id).
+  struct Exit { int opening; Species species; std::uint64_t id; };
+  std::vector<Exit> take_exits() { return std::exchange(exits_, {}); }
   // Recomputes forces from scratch (lists rebuilt); for tests and restarts.
   void compute_forces();
 
@@ -87,6 +93,7 @@ class Engine {
   void spatial_sort();
   void forces();
   [[noreturn]] void report_bad_state() const;
+  void remove_exited();
 
   EngineParams<D> p_;
   State<D> state_;
@@ -110,6 +117,8 @@ class Engine {
   bool lists_valid_ = false;
   double max_overlap_ = 0;
   StepTimings timings_;
+  std::vector<int> exit_of_;   // per grain, the opening it left through in this drift
+  std::vector<Exit> exits_;
 };
 
 extern template class Engine<2>;

@@ -3,6 +3,7 @@
 // Side walls reflect grain centres (MODEL.md: a centre that crosses the wall is
 // mirrored back and its normal velocity reversed; no wall friction).
 #include <cmath>
+#include <vector>
 
 #include "model/vec.hpp"
 
@@ -18,11 +19,25 @@ struct Container {
   bool cylinder = false;   // 3D only: reflecting wall at radius `radius` around x = y = 0
   double radius = 0.0;
 
+  // Openings (the separator's outlets): a grain whose centre crosses a side wall
+  // within an opening's z range, or falls below the floor level within its x range,
+  // leaves the system through it instead of being reflected (or reported lost).
+  struct Opening {
+    int where;       // 0: the x = lo wall, 1: the x = hi wall, 2: the floor
+    double lo, hi;   // z range on a side wall, x range on the floor
+  };
+  std::vector<Opening> openings;
+
   double length(int a) const { return hi[a] - lo[a]; }
   bool periodic(int a) const { return kind[a] == Boundary::periodic; }
 
   // Brings a grain back inside after a drift: periodic wrap or mirror reflection.
-  void enforce(Vec<D>& r, Vec<D>& v) const {
+  // Returns the index of the opening the grain left through, or -1.
+  int enforce(Vec<D>& r, Vec<D>& v) const {
+    if (!openings.empty()) {
+      const int k = exit_through(r);
+      if (k >= 0) return k;
+    }
     for (int a = 0; a < D; ++a) {
       if (kind[a] == Boundary::periodic) {
         const double L = hi[a] - lo[a];
@@ -36,6 +51,19 @@ struct Container {
     if constexpr (D == 3) {
       if (cylinder) reflect_radial(r, v);
     }
+    return -1;
+  }
+
+  int exit_through(const Vec<D>& r) const {
+    for (std::size_t k = 0; k < openings.size(); ++k) {
+      const Opening& o = openings[k];
+      const double z = r[D - 1];
+      if ((o.where == 0 && r[0] < lo[0] && z >= o.lo && z <= o.hi) ||
+          (o.where == 1 && r[0] > hi[0] && z >= o.lo && z <= o.hi) ||
+          (o.where == 2 && z < lo[D - 1] && r[0] >= o.lo && r[0] <= o.hi))
+        return static_cast<int>(k);
+    }
+    return -1;
   }
 
   // Minimum-image separation along periodic axes (both points inside the box, so

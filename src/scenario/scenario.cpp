@@ -209,6 +209,22 @@ EngineParams<D> make_engine_params(const Config& c) {
     if constexpr (D == 3) { box.lo[1] = 0; box.hi[1] = c.system.depth; box.kind[1] = Boundary::periodic; }
     if (side == Boundary::periodic) p.base_period = W;
   }
+  // The separator's outlets: openings in a side wall, or a hole in the base.
+  for (const auto& o : c.outlets) {
+    const int where = o.wall == OutletWall::left ? 0 : o.wall == OutletWall::right ? 1 : 2;
+    box.openings.push_back({where, o.lo, o.hi});
+    if (where == 2) {
+      BaseProfile kept = p.base;
+      kept.s.clear();
+      kept.z.clear();
+      for (std::size_t k = 0; k < p.base.size(); ++k)
+        if (p.base.s[k] < o.lo || p.base.s[k] > o.hi) {
+          kept.s.push_back(p.base.s[k]);
+          kept.z.push_back(p.base.z[k]);
+        }
+      p.base = std::move(kept);
+    }
+  }
   // Below the base's lowest reach a grain has fallen through it.
   box.lo[D - 1] = -1.5;
   box.hi[D - 1] = c.system.height;
