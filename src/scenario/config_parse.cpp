@@ -544,6 +544,19 @@ void validate_feed(const Config& c) {
          c.system.width);
   if (c.feed.z && *c.feed.z >= c.system.height)
     fail("feed.z = {} must be below system.height = {}", *c.feed.z, c.system.height);
+  // Grains enter above the highest reach of the vibrating base, or they would be born inside it.
+  const double base_top = c.base.tooth_height + 2.0 * c.base.amplitude + 0.5 * c.base.grain_diameter;
+  const double dmax = std::max(c.feed.small.diameter, c.feed.large.diameter);
+  if (c.feed.z && *c.feed.z < base_top + 0.5 * dmax)
+    fail("feed.z = {} is below the vibrating base, which reaches z = {}: grains must enter above {}", *c.feed.z,
+         base_top, base_top + 0.5 * dmax);
+  if (c.feed.x1 - c.feed.x0 < dmax)
+    fail("feed.x = {} is narrower than a feed grain (diameter {})", pair_text(c.feed.x0, c.feed.x1), dmax);
+  // At most one grain can enter per time step, and one per grain-sized slot per cycle.
+  const double per_cycle_max = std::min(1.0 / (c.base.frequency * c.run.dt), 20.0 * (c.feed.x1 - c.feed.x0) / dmax);
+  if (c.feed.rate > per_cycle_max)
+    fail("feed.rate = {} grains per cycle cannot be inserted into feed.x = {}: at most {:.4g} per cycle", c.feed.rate,
+         pair_text(c.feed.x0, c.feed.x1), per_cycle_max);
 }
 
 void validate_outlets(const Config& c) {

@@ -1,0 +1,55 @@
+#include "measure/outlet_tally.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace granseg {
+
+std::vector<std::pair<std::string, double>> OutletTally::counters() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (std::size_t k = 0; k < total.size(); ++k)
+    for (std::size_t s = 0; s < 2; ++s) {
+      out.emplace_back(fmt::format("outlet{}.{}.total", k, s), static_cast<double>(total[k][s]));
+      out.emplace_back(fmt::format("outlet{}.{}.interval", k, s), static_cast<double>(interval[k][s]));
+    }
+  return out;
+}
+
+void OutletTally::restore(const std::vector<std::pair<std::string, double>>& counters) {
+  for (const auto& [name, v] : counters)
+    for (std::size_t k = 0; k < total.size(); ++k)
+      for (std::size_t s = 0; s < 2; ++s) {
+        if (name == fmt::format("outlet{}.{}.total", k, s)) total[k][s] = static_cast<std::uint64_t>(v);
+        if (name == fmt::format("outlet{}.{}.interval", k, s)) interval[k][s] = static_cast<std::uint64_t>(v);
+      }
+}
+
+SeparatorSummary summarise_outlets(const std::vector<std::vector<double>>& rows, std::size_t outlets,
+                                   double from_cycle, double to_cycle, double fed_small, double fed_large) {
+  SeparatorSummary s;
+  s.cycles = std::max(1e-12, to_cycle - from_cycle);
+  std::vector<std::array<double, 2>> n(outlets, {0, 0});
+  for (const auto& r : rows) {
+    if (r.size() < 4 || r[0] <= from_cycle) continue;  // rows count the interval ending at r[0]
+    const auto k = static_cast<std::size_t>(r[1]);
+    if (k >= outlets) continue;
+    n[k][0] += r[2];
+    n[k][1] += r[3];
+  }
+  std::size_t best_large = 0, best_small = 0;
+  for (std::size_t k = 0; k < outlets; ++k) {
+    const double all = n[k][0] + n[k][1];
+    s.throughput.push_back(all / s.cycles);
+    s.large_share.push_back(all > 0 ? n[k][1] / all : 0.0);
+    if (s.large_share[k] > s.large_share[best_large]) best_large = k;
+    if (s.large_share[k] < s.large_share[best_small]) best_small = k;
+  }
+  if (outlets > 0) {
+    s.recovery_large = fed_large > 0 ? n[best_large][1] / fed_large : 0.0;
+    s.recovery_small = fed_small > 0 ? n[best_small][0] / fed_small : 0.0;
+  }
+  return s;
+}
+
+}  // namespace granseg
