@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -69,9 +70,18 @@ class Driver {
     p_ckpt_ = period_steps(cfg_, cfg_.output.checkpoint_every);
     p_sample_ = std::max<std::int64_t>(1, std::llround(derived_.steps_per_cycle / 10.0));
     end_step_ = derived_.run_steps;
+    stop_step_ = end_step_;
   }
 
+  // `resume --cycles N` short of the planned end: stop (checkpointed, status "stopped")
+  // at this step instead, leaving the plan as it is.
+  void stop_at(std::int64_t step) { stop_step_ = std::min(step, end_step_); }
+
   void start_fresh() {
+    // The initial state first: a bad [initial] file is bad input that must leave the
+    // directory (perhaps an earlier run's, with its checkpoint) untouched.
+    auto params = make_engine_params<D>(cfg_);
+    State<D> s = make_initial_state<D>(cfg_, params);
     fs::create_directories(dir_ / "snapshots");
     fs::create_directories(dir_ / "checkpoint");
     fs::create_directories(dir_ / "figures");
@@ -79,8 +89,6 @@ class Driver {
     config_text_ = to_toml(cfg_);
     write_file_atomic(dir_ / "config.toml", config_text_);
     info_.start_time = iso_time_now();
-    auto params = make_engine_params<D>(cfg_);
-    State<D> s = make_initial_state<D>(cfg_, params);
     engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(s));
     init_observers();
     open_writers(false);
@@ -88,8 +96,18 @@ class Driver {
     run_loop(engine_->state().step == 0);
   }
 
-  void start_resumed(Checkpoint<D> ck) {
-    // The planned end may have moved (resume --cycles): the run's config says so.
+  void start_resumed(Checkpoint<D> ck, const std::string& source) {
+    // The CSVs are cut back to the sizes the checkpoint recorded: exactly this run's
+    // four outputs, never another file a crafted checkpoint might name.
+    const std::vector<std::string> csvs{"series.csv", "profiles.csv", "flow.csv", "trajectories.csv"};
+    if (ck.csv_bytes.size() != csvs.size())
+      throw InputError(fmt::format("checkpoint {}: records {} output sizes, expected {}", source,
+                                   ck.csv_bytes.size(), csvs.size()));
+    for (const auto& name : csvs)
+      if (std::count_if(ck.csv_bytes.begin(), ck.csv_bytes.end(), [&](const auto& e) { return e.first == name; }) != 1)
+        throw InputError(fmt::format("checkpoint {}: does not record the size of {} once", source, name));
+    remove_stale_temporaries();
+    // The planned end may have moved (resume --cycles past it): the run's config says so.
     config_text_ = to_toml(cfg_);
     write_file_atomic(dir_ / "config.toml", config_text_);
     info_.start_time = ck.start_time;
@@ -104,6 +122,18 @@ class Driver {
   }
 
  private:
+  // Temporaries of atomic writes that a killed run left behind (".NAME.tmp-PID-N").
+  void remove_stale_temporaries() {
+    for (const fs::path& d : {dir_, dir_ / "snapshots", dir_ / "checkpoint"}) {
+      std::error_code ec;
+      for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos && it->is_regular_file(ec))
+          fs::remove(it->path(), ec);
+      }
+    }
+  }
+
   void init_observers() {
     profile_.bins = cfg_.output.profile_bins;
     profile_.radial = cylinder_;
@@ -142,7 +172,7 @@ class Driver {
     const std::int64_t first = s.step;
     try {
       if (outputs_at_start) outputs(s.step);
-      while (s.step < end_step_) {
+      while (s.step < stop_step_) {
         engine_->step();
         if (s.step >= 0) outputs(s.step);
         if (g_stop_signal.load() != 0) {
@@ -158,9 +188,13 @@ class Driver {
           progress(first, std::chrono::duration<double>(now - t_start).count());
         }
       }
-      if (s.step % p_ckpt_ != 0) checkpoint();
+      if (s.step <= 0 || s.step % p_ckpt_ != 0) checkpoint();
       finish_progress();
-      set_status("finished", "");
+      if (s.step < end_step_)
+        set_status("stopped", fmt::format("stopped at cycle {} as resume --cycles asked; the run is planned "
+                                          "to cycle {}", cycle_of(s.step), cfg_.run.cycles));
+      else
+        set_status("finished", "");
     } catch (const InstabilityError& e) {
       finish_progress();
       set_status("failed", e.what());
@@ -295,7 +329,7 @@ class Driver {
   ProfileAccumulator profile_;
   FlowAccumulator flow_;
   std::unique_ptr<CsvWriter> series_, profiles_, flow_csv_, traj_;
-  std::int64_t p_series_, p_profile_, p_flow_, p_snapshot_, p_traj_, p_ckpt_, p_sample_, end_step_;
+  std::int64_t p_series_, p_profile_, p_flow_, p_snapshot_, p_traj_, p_ckpt_, p_sample_, end_step_, stop_step_;
   RunInfo info_;
   bool progress_shown_ = false;
 };
@@ -317,15 +351,32 @@ void run_simulation(const Config& cfg, const RunOptions& options) {
 void resume_simulation(const fs::path& dir, std::optional<double> more_cycles, const RunOptions& options) {
   const fs::path file = dir / "checkpoint" / "state.bin";
   if (!fs::exists(file)) throw InputError(fmt::format("{}: no checkpoint to resume from", file.string()));
+  if (more_cycles && !(std::isfinite(*more_cycles) && *more_cycles > 0))
+    throw InputError(fmt::format("--cycles must be a positive number of cycles, got {}", *more_cycles));
   const std::string bytes = read_file(file);
   auto go = [&](auto dim) {
     constexpr int D = decltype(dim)::value;
     Checkpoint<D> ck = decode_checkpoint<D>(bytes, file.string());
     Config cfg = parse_config_string(ck.config_toml, {}, file.string());
-    const double done = static_cast<double>(ck.state.step) * cfg.run.dt * cfg.base.frequency;
-    if (more_cycles) cfg.run.cycles = done + *more_cycles;
+    if (cfg.system.dimension != D)
+      throw InputError(fmt::format("checkpoint {}: holds a {}D state but its config says system.dimension = {}",
+                                   file.string(), D, cfg.system.dimension));
+    // --cycles N: N more cycles. Short of the planned end the run stops there and the
+    // plan stays; past it, the planned end moves.
+    std::optional<std::int64_t> stop;
+    if (more_cycles) {
+      const std::int64_t at = ck.state.step + std::max<std::int64_t>(1, steps_for_cycles(cfg, *more_cycles));
+      if (at > derive(cfg).run_steps) {
+        const double done = static_cast<double>(ck.state.step) * cfg.run.dt * cfg.base.frequency;
+        cfg.run.cycles = done + *more_cycles;
+      } else {
+        stop = at;
+      }
+    }
     set_threads(options.threads > 0 ? options.threads : cfg.run.threads);
-    Driver<D>(cfg, dir, options).start_resumed(std::move(ck));
+    Driver<D> driver(cfg, dir, options);
+    if (stop) driver.stop_at(*stop);
+    driver.start_resumed(std::move(ck), file.string());
   };
   if (checkpoint_dimension(bytes, file.string()) == 2) go(std::integral_constant<int, 2>{});
   else go(std::integral_constant<int, 3>{});

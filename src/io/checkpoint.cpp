@@ -49,7 +49,7 @@ class Reader {
     if (expect != UINT64_MAX && n != expect) fail("array length does not match the grain count");
     if (n > (bytes.size() - pos) / sizeof(T)) fail("truncated");
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes.data() + pos, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), bytes.data() + pos, n * sizeof(T));  // an empty v's data() may be null
     pos += n * sizeof(T);
     return v;
   }
