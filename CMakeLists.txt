@@ -21,6 +21,12 @@ find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_path(RANDOM123_INCLUDE Random123/philox.h REQUIRED)
+# MPI is optional: `granseg sweep` spreads runs over ranks when it is there.
+option(GRANSEG_MPI "Build granseg sweep with MPI support when MPI is found" ON)
+if(GRANSEG_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(GRANSEG_NATIVE)
@@ -52,6 +58,10 @@ target_compile_definitions(granseg_core PUBLIC
   GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(granseg_core PUBLIC tomlplusplus::tomlplusplus CLI11::CLI11 fmt::fmt
   OpenMP::OpenMP_CXX PkgConfig::CAIRO)
+if(GRANSEG_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(granseg_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(granseg_core PUBLIC GRANSEG_HAVE_MPI)
+endif()
 
 add_executable(granseg src/app/main.cpp)
 target_link_libraries(granseg PRIVATE granseg_core)

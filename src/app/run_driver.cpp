@@ -19,7 +19,10 @@
 #include "io/run_json.hpp"
 #include "io/vtp.hpp"
 #include "io/xyz.hpp"
+#include "io/csv_reader.hpp"
 #include "measure/observers.hpp"
+#include "measure/outlet_tally.hpp"
+#include "scenario/feed.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/scenario.hpp"
 
@@ -90,6 +93,7 @@ class Driver {
     write_file_atomic(dir_ / "config.toml", config_text_);
     info_.start_time = iso_time_now();
     engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(s));
+    init_separator();
     init_observers();
     open_writers(false);
     set_status("running", "");
@@ -99,7 +103,8 @@ class Driver {
   void start_resumed(Checkpoint<D> ck, const std::string& source) {
     // The CSVs are cut back to the sizes the checkpoint recorded: exactly this run's
     // four outputs, never another file a crafted checkpoint might name.
-    const std::vector<std::string> csvs{"series.csv", "profiles.csv", "flow.csv", "trajectories.csv"};
+    std::vector<std::string> csvs{"series.csv", "profiles.csv", "flow.csv", "trajectories.csv"};
+    if (!cfg_.outlets.empty()) csvs.push_back("outlets.csv");
     if (ck.csv_bytes.size() != csvs.size())
       throw InputError(fmt::format("checkpoint {}: records {} output sizes, expected {}", source,
                                    ck.csv_bytes.size(), csvs.size()));
@@ -114,6 +119,8 @@ class Driver {
     for (const auto& [name, bytes] : ck.csv_bytes) CsvWriter::truncate(dir_ / name, bytes);
     auto params = make_engine_params<D>(cfg_);
     engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(ck.state), true);
+    init_separator();
+    restore_separator(ck.counters);
     profile_ = ck.profile;
     flow_ = ck.flow;
     open_writers(true);
@@ -148,11 +155,84 @@ class Driver {
     flow_.reset();
   }
 
+  // The separator: feed and outlets, when the config has them.
+  bool separator() const { return cfg_.feed.enabled || !cfg_.outlets.empty(); }
+  void init_separator() {
+    if (cfg_.feed.enabled) feeder_ = std::make_unique<Feeder<D>>(cfg_, engine_->params());
+    tally_ = OutletTally(cfg_.outlets.size());
+  }
+  std::vector<std::pair<std::string, double>> separator_counters() const {
+    auto c = tally_.counters();
+    if (feeder_) {
+      c.emplace_back("feed.next", static_cast<double>(feeder_->counters.next));
+      c.emplace_back("feed.small", static_cast<double>(feeder_->counters.small));
+      c.emplace_back("feed.large", static_cast<double>(feeder_->counters.large));
+    }
+    return c;
+  }
+  void restore_separator(const std::vector<std::pair<std::string, double>>& c) {
+    tally_.restore(c);
+    for (const auto& [name, v] : c) {
+      if (!feeder_) break;
+      const auto n = static_cast<std::uint64_t>(v);
+      if (name == "feed.next") feeder_->counters.next = n;
+      if (name == "feed.small") feeder_->counters.small = n;
+      if (name == "feed.large") feeder_->counters.large = n;
+    }
+  }
+  // After each step: feed grains in, count the grains that left.
+  void separator_step(std::int64_t step) {
+    if (feeder_ && step >= 0 && feeder_->insert_due(engine_->state(), step, engine_->base_offset()) > 0)
+      engine_->state_changed();
+    for (const auto& e : engine_->take_exits()) tally_.record(e.opening, e.species);
+  }
+  // The steady state over the second half of the run, into run.json: per outlet the
+  // throughput (grains per cycle) and share of large grains (the purity of a large
+  // product; 1 - it for a small one); per species the recovery; the hold-up.
+  void add_separator_summary() {
+    series_->sync();
+    const NumericTable series = read_numeric_csv(dir_ / "series.csv");
+    const double from = 0.5 * cfg_.run.cycles;
+    const int c_cycle = series.column("cycle"), c_fs = series.column("fed_small"), c_fl = series.column("fed_large");
+    const int c_hs = series.column("held_small"), c_hl = series.column("held_large");
+    if (series.rows.empty() || c_fs < 0) return;
+    const auto* start = &series.rows.back();
+    for (const auto& r : series.rows)
+      if (r[static_cast<std::size_t>(c_cycle)] >= from) { start = &r; break; }
+    const auto& end = series.rows.back();
+    auto col = [](const std::vector<double>& r, int c) { return r[static_cast<std::size_t>(c)]; };
+    const double fed_small = col(end, c_fs) - col(*start, c_fs), fed_large = col(end, c_fl) - col(*start, c_fl);
+    info_.extra.emplace_back("steady_from_cycle", col(*start, c_cycle));
+    info_.extra.emplace_back("holdup_small", col(end, c_hs));
+    info_.extra.emplace_back("holdup_large", col(end, c_hl));
+    if (!outlets_) return;
+    outlets_->sync();
+    const NumericTable out = read_numeric_csv(dir_ / "outlets.csv");
+    const SeparatorSummary sum = summarise_outlets(out.rows, cfg_.outlets.size(), col(*start, c_cycle),
+                                                   col(end, c_cycle), fed_small, fed_large);
+    for (std::size_t k = 0; k < cfg_.outlets.size(); ++k) {
+      info_.extra.emplace_back(fmt::format("outlet{}_throughput", k), sum.throughput[k]);
+      info_.extra.emplace_back(fmt::format("outlet{}_large_share", k), sum.large_share[k]);
+    }
+    info_.extra.emplace_back("recovery_large", sum.recovery_large);
+    info_.extra.emplace_back("recovery_small", sum.recovery_small);
+  }
+
+  std::uint64_t fed(std::size_t species) const {
+    return feeder_ ? (species ? feeder_->counters.large : feeder_->counters.small) : 0;
+  }
+
   void open_writers(bool resume) {
     std::vector<std::string> series{"cycle", "time", "com_large_x", "com_small_x", "com_large_z",
                                     "com_small_z", "kinetic_energy", "max_overlap", "grains"};
     if (cylinder_) { series.push_back("com_large_r"); series.push_back("com_small_r"); }
+    if (separator())
+      for (const char* c : {"fed_small", "fed_large", "out_small", "out_large", "held_small", "held_large"})
+        series.push_back(c);
     series_ = std::make_unique<CsvWriter>(dir_ / "series.csv", series, resume);
+    if (!cfg_.outlets.empty())
+      outlets_ = std::make_unique<CsvWriter>(
+          dir_ / "outlets.csv", std::vector<std::string>{"cycle", "outlet", "small", "large"}, resume);
     profiles_ = std::make_unique<CsvWriter>(
         dir_ / "profiles.csv", std::vector<std::string>{"cycle", cylinder_ ? "r" : "x", "large", "small"}, resume);
     flow_csv_ = std::make_unique<CsvWriter>(dir_ / "flow.csv", std::vector<std::string>{"cycle", "z", "vx"}, resume);
@@ -174,6 +254,7 @@ class Driver {
       if (outputs_at_start) outputs(s.step);
       while (s.step < stop_step_) {
         engine_->step();
+        if (separator()) separator_step(s.step);
         if (s.step >= 0) outputs(s.step);
         if (g_stop_signal.load() != 0) {
           checkpoint();
@@ -195,11 +276,15 @@ class Driver {
                                           "to cycle {}", cycle_of(s.step), cfg_.run.cycles));
       else
         set_status("finished", "");
+    } catch (const InputError& e) {
+      finish_progress();
+      try { set_status("failed", e.what()); } catch (...) {}
+      throw;
     } catch (const InstabilityError& e) {
       finish_progress();
       set_status("failed", e.what());
       throw;
-    } catch (const OutputError& e) {
+    } catch (const std::exception& e) {
       finish_progress();
       try { set_status("failed", e.what()); } catch (...) {}
       throw;
@@ -227,7 +312,22 @@ class Driver {
                             m.com_small_z, m.kinetic_energy, engine_->last_max_overlap(),
                             static_cast<double>(s.size())};
     if (cylinder_) { row.push_back(m.com_large_r); row.push_back(m.com_small_r); }
+    if (separator()) {
+      // The mass balance: fed = out + held for each species, exactly, at every sample
+      // (held counts the initial grains too).
+      for (std::size_t sp = 0; sp < 2; ++sp) row.push_back(static_cast<double>(fed(sp)));
+      for (std::size_t sp = 0; sp < 2; ++sp) row.push_back(static_cast<double>(tally_.out(sp)));
+      row.push_back(static_cast<double>(m.small));
+      row.push_back(static_cast<double>(m.large));
+    }
     series_->row_values(row);
+    if (outlets_) {
+      for (std::size_t k = 0; k < tally_.interval.size(); ++k)
+        outlets_->row_values(std::vector<double>{cycle_of(step), static_cast<double>(k),
+                                                 static_cast<double>(tally_.interval[k][0]),
+                                                 static_cast<double>(tally_.interval[k][1])});
+      tally_.reset_interval();
+    }
   }
 
   void write_profile(std::int64_t step) {
@@ -275,6 +375,7 @@ class Driver {
 
   void checkpoint() {
     series_->sync(); profiles_->sync(); flow_csv_->sync(); traj_->sync();
+    if (outlets_) outlets_->sync();
     Checkpoint<D> ck;
     ck.config_toml = config_text_;
     ck.state = engine_->state();
@@ -282,6 +383,8 @@ class Driver {
     ck.flow = flow_;
     ck.csv_bytes = {{"series.csv", series_->bytes()}, {"profiles.csv", profiles_->bytes()},
                     {"flow.csv", flow_csv_->bytes()}, {"trajectories.csv", traj_->bytes()}};
+    if (outlets_) ck.csv_bytes.emplace_back("outlets.csv", outlets_->bytes());
+    ck.counters = separator_counters();
     ck.start_time = info_.start_time;
     write_file_atomic(dir_ / "checkpoint" / "state.bin", encode_checkpoint(ck));
     set_status("running", "");
@@ -300,6 +403,7 @@ class Driver {
     info_.extra = {{"grains", static_cast<double>(engine_ ? engine_->state().size() : derived_.grains)},
                    {"gamma", derived_.gamma},
                    {"steps_per_cycle", derived_.steps_per_cycle}};
+    if (status == "finished" && separator()) add_separator_summary();
     write_run_json(dir_ / "run.json", info_);
   }
 
@@ -328,7 +432,9 @@ class Driver {
   std::unique_ptr<Engine<D>> engine_;
   ProfileAccumulator profile_;
   FlowAccumulator flow_;
-  std::unique_ptr<CsvWriter> series_, profiles_, flow_csv_, traj_;
+  std::unique_ptr<CsvWriter> series_, profiles_, flow_csv_, traj_, outlets_;
+  std::unique_ptr<Feeder<D>> feeder_;
+  OutletTally tally_;
   std::int64_t p_series_, p_profile_, p_flow_, p_snapshot_, p_traj_, p_ckpt_, p_sample_, end_step_, stop_step_;
   RunInfo info_;
   bool progress_shown_ = false;
