@@ -484,11 +484,27 @@ void Engine<D>::forces() {
       },
       p_.law);
   max_overlap_ = overlap;
-  if (overlap > p_.max_overlap)
-    throw InstabilityError(fmt::format(
-        "step {} (time {:.6g}): two grains overlap by {:.0f}% of their diameter (dt too large "
-        "for the contact stiffness?)",
-        s.step, s.time, 100.0 * overlap));
+  if (overlap > p_.max_overlap) report_overlap();
+}
+
+template <int D>
+void Engine<D>::report_overlap() const {
+  // Find the worst contact again (rare, so a plain loop over the lists).
+  const auto& s = state_;
+  const auto cap = static_cast<std::size_t>(grain_cap_);
+  double worst = -1;
+  std::string who;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
+      const std::uint32_t j = grain_nbr_[i * cap + k];
+      const double sigma = 0.5 * (s.diameter[i] + s.diameter[j]);
+      const double ov = 1.0 - norm(p_.container.separation(s.pos[i], s.pos[j])) / sigma;
+      if (ov > worst) { worst = ov; who = fmt::format("grains id {} and id {}", s.id[i], s.id[j]); }
+    }
+  if (worst < p_.max_overlap) who = "a grain and the base";
+  throw InstabilityError(fmt::format(
+      "step {} (time {:.6g}): {} overlap by {:.0f}% of their mean diameter (dt too large for the "
+      "contact stiffness?)", s.step, s.time, who, 100.0 * max_overlap_));
 }
 
 template <int D>

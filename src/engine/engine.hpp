@@ -94,6 +94,7 @@ class Engine {
   void forces();
   [[noreturn]] void report_bad_state() const;
   void remove_exited();
+  [[noreturn]] void report_overlap() const;
 
   EngineParams<D> p_;
   State<D> state_;
