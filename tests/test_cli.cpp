@@ -213,7 +213,7 @@ TEST(Cli, BadConfigValues) {
 // Known bug, reported (src/scenario/config_parse.cpp, nearest()): a key whose leaf
 // matches counts as one edit away and ties win by order, so 'grains.larg.diameter'
 // suggests 'grains.small.diameter'. Enable when it suggests the nearer key.
-TEST(Cli, DISABLED_SuggestionIsTheNearestKey) {
+TEST(Cli, SuggestionIsTheNearestKey) {
   TempDir tmp;
   expect_bad_input({"run", "--set", "grains.larg.diameter=1.3"}, {"'grains.large.diameter'"}, tmp / "run");
 }

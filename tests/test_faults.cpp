@@ -186,7 +186,7 @@ TEST_F(Faults, UnstableIntegrationFailsWithExit3) {
 
 // Known bug, reported: the engine's excessive-overlap message (src/engine/engine.cpp)
 // gives the step and cause but not the grains. Enable when it names them.
-TEST_F(Faults, DISABLED_UnstableMessageNamesTheGrain) {
+TEST_F(Faults, UnstableMessageNamesTheGrain) {
   const Proc p = run(run_args(tmp_ / "unstable", {"--set", "contact.gamma_n=5000"}));
   EXPECT_EQ(p.code, 3) << p.err;
   EXPECT_TRUE(std::regex_search(p.err, std::regex("grain (id )?[0-9]+|grains (id )?[0-9]+ and [0-9]+")))

@@ -74,12 +74,15 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 std::optional<std::string> nearest(std::string_view key, const std::vector<std::string>& candidates) {
   const std::string leaf = split_last(key).second;
   std::optional<std::string> best;
-  std::size_t best_score = std::max<std::size_t>(2, key.size() / 3) + 1;
+  // A key with the right leaf in another section counts as one edit; ties go to the
+  // smaller true edit distance (grains.larg.diameter -> grains.large.diameter).
+  std::pair<std::size_t, std::size_t> best_score{std::max<std::size_t>(2, key.size() / 3) + 1, 0};
   for (const auto& c : candidates) {
-    std::size_t score = edit_distance(key, c);
+    const std::size_t edits = edit_distance(key, c);
+    std::size_t score = edits;
     if (score > 1 && split_last(c).second == leaf) score = 1;
-    if (score < best_score) {
-      best_score = score;
+    if (std::pair{score, edits} < best_score) {
+      best_score = {score, edits};
       best = c;
     }
   }
