@@ -189,7 +189,7 @@ TEST_F(Faults, UnstableIntegrationFailsWithExit3) {
 TEST_F(Faults, UnstableMessageNamesTheGrain) {
   const Proc p = run(run_args(tmp_ / "unstable", {"--set", "contact.gamma_n=5000"}));
   EXPECT_EQ(p.code, 3) << p.err;
-  EXPECT_TRUE(std::regex_search(p.err, std::regex("grain (id )?[0-9]+|grains (id )?[0-9]+ and [0-9]+")))
+  EXPECT_TRUE(std::regex_search(p.err, std::regex("grain (id )?[0-9]+|grains (id )?[0-9]+ and (id )?[0-9]+")))
       << "no grain named: " << p.err;
 }
 
