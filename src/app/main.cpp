@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <fstream>
+#include <iterator>
 #include <optional>
 
 #include "app/bench.hpp"
@@ -15,6 +17,16 @@ using namespace granseg;
 namespace fs = std::filesystem;
 
 namespace {
+
+// The status a run left in its run.json ("finished", "stopped", ...).
+std::string run_status(const fs::path& dir) {
+  std::ifstream in(dir / "run.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("\"status\": \"");
+  if (at == std::string::npos) return "unknown";
+  const auto from = at + 11;
+  return text.substr(from, text.find('"', from) - from);
+}
 
 Config load(const std::string& path, const std::vector<std::string>& sets) {
   return path.empty() ? parse_config_string("", sets, "<defaults>") : parse_config_file(path, sets);
@@ -38,7 +50,7 @@ int main(int argc, char** argv) {
   run->add_option("CONFIG", config, "TOML config file")->check(CLI::ExistingFile);
   run->add_option("--out", out, "run directory (default runs/latest)");
   run->add_option("--set", sets, "override a config key: KEY=VALUE (dotted key)");
-  run->add_option("--seed", seed, "random seed (overrides run.seed)");
+  run->add_option("--seed", seed, "random seed (overrides run.seed)")->check(CLI::NonNegativeNumber);
   run->add_option("--threads", threads, "threads (0: all cores)");
   run->add_flag("--quiet", quiet, "no progress display");
 
@@ -74,6 +86,20 @@ int main(int argc, char** argv) {
   ensemble->add_option("--set", sets, "override a config key: KEY=VALUE");
   ensemble->add_flag("--quiet", quiet, "no messages");
 
+  std::string figure;
+  bool quick = false;
+  auto* paper = app.add_subcommand("paper", "run and draw a paper figure's experiment: fig1..fig5, flow, laws");
+  paper->add_option("FIG", figure, "fig1, fig2, fig3, fig4, fig5, flow, laws")->required();
+  paper->add_flag("--quick", quick, "a reduced version that finishes in minutes");
+  paper->add_option("--out", out, "output directory (default runs/paper/FIG)");
+  paper->add_option("--jobs", jobs, "runs at a time (default: all cores)");
+
+  std::string sweep_file;
+  auto* sweep = app.add_subcommand("sweep", "a grid of ensembles from a sweep file (spread over MPI ranks under mpirun)");
+  sweep->add_option("SWEEP", sweep_file, "sweep TOML file")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--out", out, "sweep directory (default runs/sweep)");
+  sweep->add_option("--jobs", jobs, "runs at a time on this machine (default: all cores)");
+
   std::string system = "saw2d";
   std::vector<int> bench_threads;
   std::int64_t bench_steps = 5000, bench_warmup = 4000;
@@ -108,13 +134,13 @@ int main(int argc, char** argv) {
       opt.threads = threads;
       opt.quiet = quiet;
       run_simulation(cfg, opt);
-      if (!quiet) fmt::print("granseg: run finished; outputs in {}\n", opt.out.string());
+      if (!quiet) fmt::print("granseg: run {}; outputs in {}\n", run_status(opt.out), opt.out.string());
     } else if (*resume) {
       RunOptions opt;
       opt.threads = threads;
       opt.quiet = quiet;
       resume_simulation(dir, cycles, opt);
-      if (!quiet) fmt::print("granseg: run finished; outputs in {}\n", dir);
+      if (!quiet) fmt::print("granseg: run {}; outputs in {}\n", run_status(dir), dir);
     } else if (*check) {
       print_check(load(config, sets), config.empty() ? "<defaults>" : config);
     } else if (*render) {
@@ -122,6 +148,10 @@ int main(int argc, char** argv) {
     } else if (*plot) {
       std::vector<fs::path> paths(dirs.begin(), dirs.end());
       plot_runs(paths, out);
+    } else if (*paper) {
+      run_paper(figure, quick, out, jobs);
+    } else if (*sweep) {
+      run_sweep(sweep_file, out.empty() ? fs::path("runs/sweep") : fs::path(out), jobs);
     } else if (*bench) {
       if (bench_threads.empty()) {
         bench_threads.push_back(1);

@@ -1,0 +1,199 @@
+#include "app/paper_experiments.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/errors.hpp"
+#include "scenario/config_parse.hpp"
+
+namespace granseg {
+
+namespace {
+
+// Sizes of one scale. The paper's box is 180 wide with 20 teeth (tooth width 9); the
+// reduced scales keep the tooth widths and shrink the box, so the stratified flow that
+// drives the segregation is unchanged and only the distance to travel is shorter.
+struct Size {
+  double width = 180;        // box of fig1-fig4 and laws
+  double flow_width = 90;    // periodic box of the flow profile ([lev01]'s 90, 10 teeth)
+  double cylinder = 180;     // fig5 diameter
+  double cyl_tooth = 0;      // fig5 tooth width (0: radius / 11, the paper's 11 grooves)
+  double layers = 8;         // nominal layers
+  double cyl_layers = 8;
+  double cycles = 16000;       // fig1, laws
+  double fig2_cycles = 16000;
+  double fig3_cycles = 16000;
+  double fig4_cycles = 35000;  // fig4: trajectories once segregation has ended
+  double flow_cycles = 4000;
+  double cyl_cycles = 2000;
+  int runs = 6;              // runs per ensemble
+  double settle = 20;        // run.settle_cycles
+  double series_every = 10, profile_every = 500, flow_every = 500, snapshot_every = 1000;
+  double trajectory_every = 100;
+};
+
+Size size_of(PaperScale scale) {
+  switch (scale) {
+    case PaperScale::full:
+      return {};
+    case PaperScale::quick:
+      // A width-90 run costs about 37 s of one core per 1000 cycles (2-core build
+      // machine); large grains of 1.4 (1.2) reach the wall in about 800 (2000+) cycles.
+      // fig3's 16 runs get the fewest cycles, as its curves have separated by 1000.
+      return {.width = 90, .cylinder = 60, .cyl_tooth = 8.2, .cycles = 1600, .fig2_cycles = 2000,
+              .fig3_cycles = 1000, .fig4_cycles = 1600, .flow_cycles = 600, .cyl_cycles = 300,
+              .runs = 2, .profile_every = 250, .flow_every = 100, .snapshot_every = 400};
+    case PaperScale::tiny:
+      break;
+  }
+  return {.width = 36, .flow_width = 36, .cylinder = 16, .cyl_tooth = 4, .layers = 4, .cyl_layers = 3,
+          .cycles = 16, .fig2_cycles = 16, .fig3_cycles = 16, .fig4_cycles = 16, .flow_cycles = 16,
+          .cyl_cycles = 4, .runs = 2, .settle = 4, .series_every = 1, .profile_every = 4,
+          .flow_every = 4, .snapshot_every = 4, .trajectory_every = 2};
+}
+
+// The tooth count that keeps the paper's tooth width (paper_teeth teeth over
+// paper_width) in a box `width` wide.
+int scaled_teeth(int paper_teeth, double paper_width, double width) {
+  return std::max(1, static_cast<int>(std::lround(paper_teeth * width / paper_width)));
+}
+
+std::string num(double v) { return format_toml_double(v); }
+
+// Overrides every run of an experiment shares: size, length and output intervals.
+std::vector<std::string> common(const Size& s, double width, double cycles) {
+  return {"system.width=" + num(width),
+          "grains.layers=" + num(s.layers),
+          "run.cycles=" + num(cycles),
+          "run.settle_cycles=" + num(s.settle),
+          "output.series_every=" + num(s.series_every),
+          "output.profile_every=" + num(std::min(s.profile_every, cycles)),
+          "output.flow_every=" + num(std::min(s.flow_every, cycles)),
+          "output.snapshot_every=" + num(std::min(s.snapshot_every, cycles)),
+          "output.checkpoint_every=" + num(std::min(500.0, cycles))};
+}
+
+std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// Box experiments with a bidisperse mixture: large diameter d, fraction 15%, and the
+// paper's `teeth` over 180 scaled to the box.
+std::vector<std::string> mixture(const Size& s, double cycles, double d, int teeth) {
+  return plus(common(s, s.width, cycles),
+              {"grains.large.diameter=" + num(d), "grains.large.fraction=0.15",
+               fmt::format("base.teeth={}", scaled_teeth(teeth, 180, s.width))});
+}
+
+std::string dname(double d) { return fmt::format("{:.1f}", d); }
+
+}  // namespace
+
+const char* scale_name(PaperScale scale) {
+  switch (scale) {
+    case PaperScale::full: return "full";
+    case PaperScale::quick: return "quick";
+    case PaperScale::tiny: return "tiny";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& paper_experiment_names() {
+  static const std::vector<std::string> names{"fig1", "fig2", "fig3", "fig4", "fig5", "flow", "laws"};
+  return names;
+}
+
+PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
+  const Size s = size_of(scale);
+  PaperExperiment e;
+  e.name = name;
+  e.scale = scale;
+  e.width = s.width;
+  e.cycles = s.cycles;
+  if (name == "fig1") {
+    e.caption = "Fig. 1: snapshots of the segregation, 15% large grains of diameter 1.4, 20 teeth; "
+                "large grains dark";
+    e.figure = PaperFigure::strip;
+    auto sets = mixture(s, s.cycles, 1.4, 20);
+    sets.push_back("output.snapshot_every=" + num(s.cycles / 16));
+    e.variants.push_back({"run", sets, 1});
+    // The paper's stages 0, 1000, 2000, 4000, 16000 of 16000 cycles, scaled to the run.
+    for (double f : {0.0, 1.0 / 16, 2.0 / 16, 4.0 / 16, 1.0}) e.strip_cycles.push_back(f * s.cycles);
+  } else if (name == "fig2") {
+    e.caption = "Fig. 2: concentration profiles of large (solid) and small (dashed) grains at "
+                "several stages; large diameter 1.2, 15%, 20 teeth";
+    e.figure = PaperFigure::profiles;
+    e.cycles = s.fig2_cycles;
+    e.variants.push_back({"ensemble", mixture(s, s.fig2_cycles, 1.2, 20), s.runs});
+  } else if (name == "fig3") {
+    e.caption = "Fig. 3: centre of mass of the large grains against time for large diameters "
+                "1.2-1.5, 20 (solid) and 40 (dashed) teeth";
+    e.figure = PaperFigure::com;
+    e.cycles = s.fig3_cycles;
+    for (int teeth : {20, 40})
+      for (double d : {1.2, 1.3, 1.4, 1.5})
+        e.variants.push_back(
+            {fmt::format("d{}-teeth{}", dname(d), teeth), mixture(s, s.fig3_cycles, d, teeth), s.runs});
+  } else if (name == "fig4") {
+    e.caption = "Fig. 4: trajectories of 2% of the grains after segregation has ended, five points at "
+                "100-cycle intervals (large black), for (1.4, 20), (1.2, 20), (1.2, 80)";
+    e.figure = PaperFigure::trajectories;
+    e.cycles = s.fig4_cycles;
+    // At reduced widths 2% of the grains is a handful of tracks; a larger share keeps
+    // the panels as readable as the paper's.
+    const double fraction = scale == PaperScale::full ? 0.02 : 0.06;
+    for (auto [d, teeth] : {std::pair{1.4, 20}, std::pair{1.2, 20}, std::pair{1.2, 80}}) {
+      auto sets = mixture(s, s.fig4_cycles, d, teeth);
+      sets.push_back("output.trajectory_fraction=" + num(fraction));
+      sets.push_back("output.trajectory_every=" + num(s.trajectory_every));
+      e.variants.push_back({fmt::format("d{}-teeth{}", dname(d), teeth), sets, 1});
+    }
+  } else if (name == "flow") {
+    e.caption = "Stratified flow: mean horizontal velocity against height for one grain size, "
+                "periodic sides, width 90, 10 teeth";
+    e.figure = PaperFigure::flow;
+    e.width = s.flow_width;
+    e.cycles = s.flow_cycles;
+    auto sets = plus(common(s, s.flow_width, s.flow_cycles),
+                     {"grains.large.fraction=0", "system.sides=periodic",
+                      fmt::format("base.teeth={}", scaled_teeth(10, 90, s.flow_width))});
+    e.variants.push_back({"ensemble", sets, s.runs});
+  } else if (name == "laws") {
+    e.caption = "Contact laws: the Fig. 2 system with WCA, linear and Hertzian repulsion; centre "
+                "of mass of the large grains against time";
+    e.figure = PaperFigure::com;
+    // Stiffnesses that give about the WCA overlap (~0.03 of sigma) under the weight of
+    // the bed (~8 grains of weight 5, F ~ 40): linear F = k x, Hertz F = k x^1.5. At
+    // rest the largest overlaps are then 0.06 (WCA), 0.065 (linear), 0.06 (Hertz). The
+    // linear spring is the stiffest the default dt allows (a tenth of the contact
+    // time); Hertz at k = 8000 needs a smaller step (800 per cycle).
+    const std::vector<std::pair<std::string, std::vector<std::string>>> laws{
+        {"wca", {"contact.law=wca"}},
+        {"linear", {"contact.law=linear", "contact.stiffness=1500.0"}},
+        {"hertz", {"contact.law=hertz", "contact.stiffness=8000.0", "run.dt=0.003125"}}};
+    for (const auto& [law, extra] : laws)
+      e.variants.push_back({law, plus(mixture(s, s.cycles, 1.2, 20), extra), s.runs});
+  } else if (name == "fig5") {
+    e.caption = "Fig. 5: 3D cylinder with 11 concentric grooves, large grains 1.5 at 33%, no "
+                "transverse damping; large grains should move outwards";
+    e.figure = PaperFigure::cylinder;
+    e.width = s.cylinder;
+    e.cycles = s.cyl_cycles;
+    auto sets = common(s, s.cylinder, s.cyl_cycles);
+    sets[1] = "grains.layers=" + num(s.cyl_layers);
+    sets = plus(sets, {"system.dimension=3", "system.geometry=cylinder", "grains.large.diameter=1.5",
+                       "grains.large.fraction=0.33", "contact.transverse=false", "base.teeth=11"});
+    if (s.cyl_tooth > 0) sets.push_back("base.tooth_width=" + num(s.cyl_tooth));
+    e.variants.push_back({"run", sets, 1});
+  } else {
+    std::string known;
+    for (const auto& n : paper_experiment_names()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError(fmt::format("paper: unknown figure '{}' (known: {})", name, known));
+  }
+  return e;
+}
+
+}  // namespace granseg

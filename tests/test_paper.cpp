@@ -1,0 +1,138 @@
+// `granseg paper`: the experiment table, and every experiment end to end at the tiny
+// scale (GRANSEG_PAPER_SCALE=tiny: seconds per experiment) through run_paper.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "app/paper_experiments.hpp"
+#include "io/errors.hpp"
+#include "scenario/config_parse.hpp"
+
+namespace fs = std::filesystem;
+using namespace granseg;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool has_set(const PaperVariant& v, const std::string& kv) {
+  for (const auto& s : v.sets)
+    if (s == kv) return true;
+  return false;
+}
+
+// The paper's sizes, as the issue lists them.
+TEST(PaperTable, FullScaleMatchesThePaper) {
+  const auto fig3 = paper_experiment("fig3", PaperScale::full);
+  ASSERT_EQ(fig3.variants.size(), 8u);
+  for (const auto& v : fig3.variants) EXPECT_EQ(v.runs, 6);
+  EXPECT_TRUE(has_set(fig3.variants[0], "base.teeth=20"));
+  EXPECT_TRUE(has_set(fig3.variants[7], "base.teeth=40"));
+  EXPECT_TRUE(has_set(fig3.variants[7], "grains.large.diameter=1.5"));
+
+  const auto fig1 = paper_experiment("fig1", PaperScale::full);
+  EXPECT_EQ(fig1.strip_cycles, (std::vector<double>{0, 1000, 2000, 4000, 16000}));
+  const Config c1 = parse_config_string("", fig1.variants[0].sets);
+  EXPECT_DOUBLE_EQ(c1.grains.large.diameter, 1.4);
+  EXPECT_DOUBLE_EQ(c1.system.width, 180);
+  EXPECT_DOUBLE_EQ(c1.output.snapshot_every, 1000);
+
+  const auto fig4 = paper_experiment("fig4", PaperScale::full);
+  ASSERT_EQ(fig4.variants.size(), 3u);
+  const Config c4 = parse_config_string("", fig4.variants[2].sets);
+  EXPECT_EQ(c4.base.teeth, 80);
+  EXPECT_DOUBLE_EQ(c4.run.cycles, 35000);
+  EXPECT_DOUBLE_EQ(c4.output.trajectory_fraction, 0.02);
+
+  const Config flow = parse_config_string("", paper_experiment("flow", PaperScale::full).variants[0].sets);
+  EXPECT_EQ(flow.system.sides, Sides::periodic);
+  EXPECT_DOUBLE_EQ(flow.system.width, 90);
+  EXPECT_EQ(flow.base.teeth, 10);
+  EXPECT_DOUBLE_EQ(flow.grains.fraction, 0);
+
+  const Config cyl = parse_config_string("", paper_experiment("fig5", PaperScale::full).variants[0].sets);
+  EXPECT_EQ(cyl.system.dimension, 3);
+  EXPECT_EQ(cyl.system.geometry, Geometry::cylinder);
+  EXPECT_EQ(cyl.base.teeth, 11);
+  EXPECT_FALSE(cyl.contact.transverse);
+  EXPECT_DOUBLE_EQ(cyl.grains.fraction, 0.33);
+}
+
+// Every experiment's configs parse at every scale (dt accepted for the stiff laws too),
+// and the reduced scales keep the paper's tooth width of 9 for its 20 teeth.
+TEST(PaperTable, AllScalesParse) {
+  for (auto scale : {PaperScale::full, PaperScale::quick, PaperScale::tiny})
+    for (const auto& name : paper_experiment_names())
+      for (const auto& v : paper_experiment(name, scale).variants)
+        EXPECT_NO_THROW(parse_config_string("", v.sets)) << name << "/" << v.name << " at " << scale_name(scale);
+  const Config q = parse_config_string("", paper_experiment("fig2", PaperScale::quick).variants[0].sets);
+  EXPECT_DOUBLE_EQ(tooth_width(q), 9.0);
+  const Config laws = parse_config_string("", paper_experiment("laws", PaperScale::full).variants[1].sets);
+  EXPECT_EQ(laws.contact.law, ContactLaw::linear);
+}
+
+TEST(PaperTable, UnknownFigureListsTheKnownOnes) {
+  try {
+    paper_experiment("fig9", PaperScale::quick);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("fig9"), std::string::npos);
+    for (const auto& n : paper_experiment_names()) EXPECT_NE(m.find(n), std::string::npos) << m;
+  }
+  EXPECT_THROW(run_paper("nonsense", true, fs::temp_directory_path() / "granseg-paper-none", 1), InputError);
+}
+
+class PaperTiny : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    setenv("GRANSEG_PAPER_SCALE", "tiny", 1);
+    setenv("GRANSEG_EXE", GRANSEG_BINARY, 1);  // this test binary is not granseg
+  }
+  void TearDown() override { unsetenv("GRANSEG_PAPER_SCALE"); }
+};
+
+TEST_P(PaperTiny, RunsMeasuresAndDraws) {
+  const std::string fig = GetParam();
+  const fs::path out = fs::temp_directory_path() / ("granseg-paper-test-" + fig);
+  fs::remove_all(out);
+  ASSERT_NO_THROW(run_paper(fig, true, out, 2));
+  const std::string readme = slurp(out / "README.md");
+  EXPECT_NE(readme.find("wall time"), std::string::npos);
+  EXPECT_NE(readme.find("granseg"), std::string::npos);
+  EXPECT_NE(readme.find(" run "), std::string::npos) << "the run commands are listed";
+  const auto e = paper_experiment(fig, PaperScale::tiny);
+  for (const auto& v : e.variants) {
+    if (v.runs > 1) {
+      EXPECT_TRUE(fs::exists(out / v.name / "run-01" / "series.csv")) << v.name;
+      EXPECT_TRUE(fs::exists(out / v.name / "mean" / "series.csv")) << v.name;
+    } else {
+      EXPECT_TRUE(fs::exists(out / v.name / "series.csv")) << v.name;
+    }
+  }
+  if (fig == "fig5") {
+    // The snapshot rendering of 3D may be unavailable; the radial plot is always drawn.
+    EXPECT_TRUE(fs::exists(out / "figures" / "fig5-com.png"));
+    EXPECT_TRUE(fs::exists(out / "figures" / "fig5.png") || readme.find("not drawn") != std::string::npos);
+  } else {
+    EXPECT_GT(fs::file_size(out / "figures" / (fig + ".png")), 1000u);
+  }
+  if (fig == "flow") {
+    EXPECT_NE(readme.find("largest vx"), std::string::npos);
+  }
+  fs::remove_all(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllFigures, PaperTiny, ::testing::ValuesIn(paper_experiment_names()),
+                         [](const auto& tp) { return tp.param; });
+
+}  // namespace
