@@ -19,9 +19,7 @@ namespace fs = std::filesystem;
 
 fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
 
-namespace {
-
-pid_t spawn(const std::vector<std::string>& args) {
+pid_t spawn_process(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -30,6 +28,8 @@ pid_t spawn(const std::vector<std::string>& args) {
     throw OutputError(fmt::format("cannot start {}", args[0]));
   return pid;
 }
+
+namespace {
 
 // Columns that identify a row (the rest are averaged).
 std::size_t key_columns(const std::string& name) {
@@ -105,7 +105,7 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
     for (const auto& s : sets) { args.push_back("--set"); args.push_back(s); }
     args.insert(args.end(), {"--out", rd.string(), "--seed", std::to_string(cfg.run.seed + static_cast<std::uint64_t>(next)),
                              "--threads", std::to_string(threads), "--quiet"});
-    running[spawn(args)] = next++;
+    running[spawn_process(args)] = next++;
   };
   while (next < runs || !running.empty()) {
     while (next < runs && static_cast<int>(running.size()) < jobs) start_one();
@@ -127,7 +127,7 @@ void plot_runs(const std::vector<fs::path>& dirs, const fs::path& out) {
   if (!out.empty()) { args.push_back("--out"); args.push_back(out.string()); }
   for (const auto& d : dirs) args.push_back(d.string());
   int status = 0;
-  waitpid(spawn(args), &status, 0);
+  waitpid(spawn_process(args), &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw InputError(fmt::format("plot: the plotting script failed for {}", dirs.empty() ? "" : dirs[0].string()));
 }

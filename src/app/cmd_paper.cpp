@@ -52,16 +52,6 @@ fs::path granseg_executable() {
   return self_executable();
 }
 
-pid_t spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0)
-    throw OutputError(fmt::format("paper: cannot start {}", args[0]));
-  return pid;
-}
-
 // Exit status of a finished child: its exit code, or 128 + signal.
 int wait_code(int status) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
@@ -104,7 +94,7 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure) {
   std::size_t next = 0, done = 0;
   while (next < tasks.size() || !running.empty()) {
     while (next < tasks.size() && static_cast<int>(running.size()) < jobs) {
-      running[spawn(tasks[next].args)] = {next, Clock::now()};
+      running[spawn_process(tasks[next].args)] = {next, Clock::now()};
       ++next;
     }
     int status = 0;
@@ -128,7 +118,7 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure) {
 // Runs a helper program (the plotting scripts) and waits for it.
 void run_helper(const std::vector<std::string>& args, const std::string& what) {
   int status = 0;
-  waitpid(spawn(args), &status, 0);
+  waitpid(spawn_process(args), &status, 0);
   if (wait_code(status) != 0) throw OutputError(fmt::format("paper: {} failed ({})", what, command_line(args)));
 }
 

@@ -1,5 +1,7 @@
 #pragma once
 // The granseg subcommands, one function each (the CLI in main.cpp only parses).
+#include <sys/types.h>
+
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -33,6 +35,9 @@ void average_runs(const std::vector<std::filesystem::path>& run_dirs, const std:
 
 // The path of the running executable (for spawning runs).
 std::filesystem::path self_executable();
+
+// Starts a child process (argv[0] must be a path); OutputError if it cannot start.
+pid_t spawn_process(const std::vector<std::string>& args);
 
 }  // namespace granseg
 
