@@ -24,8 +24,8 @@ void print_check(const Config& cfg, const std::string& source) {
              contact_time(cfg) / cfg.run.dt);
   fmt::print("settle_steps      = {}\n", d.settle_steps);
   fmt::print("run_steps         = {}\n", d.run_steps);
-  // About 60 ns per grain-step on one core of a 2-core build machine (granseg bench).
-  const double seconds = 60e-9 * static_cast<double>(d.grains) *
+  // About 120 ns per grain-step on one core of the 2-core development machine (granseg bench).
+  const double seconds = 120e-9 * static_cast<double>(d.grains) *
                          static_cast<double>(d.settle_steps + d.run_steps) * (cfg.system.dimension == 3 ? 3.0 : 1.0);
   fmt::print("estimated_time    = {:.0f} s on one core\n", seconds);
 }
