@@ -93,15 +93,19 @@ def com(dirs, out, title):
         ax.plot(cyc, y, ls, color=col, lw=1.4, label=label_of(f, keys))
         se = gp.num(t, "com_large_x_se")
         if gp.usable(se):
-            ax.fill_between(cyc, y - se, y + se, color=col, alpha=0.15, lw=0)
+            ax.fill_between(cyc, y - se, y + se, color=col, alpha=0.1, lw=0)
         drawn = True
     if not drawn:
         gp.no_data(ax, "centre-of-mass series")
     widths = {f["width"] for f in fs}
     if len(widths) == 1 and None not in widths:
+        # The uniform value, width / 2, stays in view; the limits follow the data so
+        # that curves a few diameters apart remain distinguishable.
         w = widths.pop()
-        ax.axhline(w / 2, color="0.7", lw=0.8, ls=":", zorder=0)
-        ax.set_ylim(0, w)
+        ax.axhline(w / 2, color="0.7", lw=0.8, ls=":", zorder=0, label="uniform (width / 2)")
+        lo, hi = ax.get_ylim()
+        pad = 0.05 * w
+        ax.set_ylim(max(0.0, min(lo, w / 2 - pad)), min(w, max(hi, w / 2 + pad)))
     ax.set_xlabel("cycle")
     ax.set_ylabel(f"large-grain centre of mass x ({gp.LENGTH})")
     ax.legend(frameon=False, ncol=2 if len(runs) > 4 else 1)
@@ -176,7 +180,7 @@ def cylinder(dirs, out, title):
                 drawn = True
         w = facts(d)["width"]
         if w:
-            ax.axhline(w / 3, color="0.7", lw=0.8, ls=":", zorder=0)  # uniform disc: 2R/3
+            ax.axhline(w / 3, color="0.7", lw=0.8, ls=":", zorder=0, label="uniform (2R/3)")
     if not drawn:
         gp.no_data(ax, "radial centre-of-mass series")
     ax.set_xlabel("cycle")

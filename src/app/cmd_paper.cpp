@@ -3,7 +3,6 @@
 // OUT/figures/ and writes OUT/README.md with the commands, wall times and key numbers.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,8 +20,6 @@
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
 #include "scenario/config_parse.hpp"
-
-extern char** environ;
 
 namespace granseg {
 namespace fs = std::filesystem;

@@ -165,15 +165,15 @@ PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
     e.caption = "Contact laws: the Fig. 2 system with WCA, linear and Hertzian repulsion; centre "
                 "of mass of the large grains against time";
     e.figure = PaperFigure::com;
-    // Stiffnesses that give about the WCA overlap (~0.03 of sigma) under the weight of
-    // the bed (~8 grains of weight 5, F ~ 40): linear F = k x, Hertz F = k x^1.5. At
-    // rest the largest overlaps are then 0.06 (WCA), 0.065 (linear), 0.06 (Hertz). The
-    // linear spring is the stiffest the default dt allows (a tenth of the contact
-    // time); Hertz at k = 8000 needs a smaller step (800 per cycle).
+    // Stiffnesses that give about the WCA overlap under the weight of the bed (~8
+    // grains of weight 5, F ~ 40; WCA then sits at 0.97 sigma): linear F = k x gives
+    // 0.027, Hertz F = k x^1.5 gives 0.056. Both contacts then last about 0.05, ten
+    // steps of the default dt. A stiffer Hertz spring (k = 8000, dt = 0.003125, overlap
+    // 0.03) left the bed barely fluidised and showed no segregation in the quick form.
     const std::vector<std::pair<std::string, std::vector<std::string>>> laws{
         {"wca", {"contact.law=wca"}},
         {"linear", {"contact.law=linear", "contact.stiffness=1500.0"}},
-        {"hertz", {"contact.law=hertz", "contact.stiffness=8000.0", "run.dt=0.003125"}}};
+        {"hertz", {"contact.law=hertz", "contact.stiffness=3000.0"}}};
     for (const auto& [law, extra] : laws)
       e.variants.push_back({law, plus(mixture(s, s.cycles, 1.2, 20), extra), s.runs});
   } else if (name == "fig5") {
