@@ -7,7 +7,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev libfmt-dev librandom123-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy python3-ase
-  povray libopenmpi-dev openmpi-bin
+  povray libopenmpi-dev openmpi-bin ffmpeg
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -221,6 +221,24 @@ TEST(Config, OutletsAndFeedFromFile) {
   EXPECT_DOUBLE_EQ(c.outlets[1].hi, 4.5);
 }
 
+TEST(Config, SetMovesOrAddsAnOutlet) {
+  const std::string file = "[[outlets]]\nwall = \"left\"\nz = [2, 6]\n";
+  const Config moved = parse_config_string(file, {"outlets.0.z=[7, 9.5]"});
+  ASSERT_EQ(moved.outlets.size(), 1u);
+  EXPECT_EQ(moved.outlets[0].wall, OutletWall::left);
+  EXPECT_DOUBLE_EQ(moved.outlets[0].lo, 7.0);
+  EXPECT_DOUBLE_EQ(moved.outlets[0].hi, 9.5);
+  const Config added = parse_config_string(file, {"outlets.1.wall=\"right\"", "outlets.1.z=[1, 3]"});
+  ASSERT_EQ(added.outlets.size(), 2u);
+  EXPECT_EQ(added.outlets[1].wall, OutletWall::right);
+  EXPECT_DOUBLE_EQ(added.outlets[1].hi, 3.0);
+  const Config fresh = parse_config_string("", {"outlets.0.wall=floor", "outlets.0.x=[0, 2]"});
+  ASSERT_EQ(fresh.outlets.size(), 1u);
+  EXPECT_EQ(fresh.outlets[0].wall, OutletWall::floor);
+  expect_error(file, {"outlets.3.z=[1, 2]"}, {"outlets.3.z", "there are 1 outlets"});
+  expect_error(file, {"outlets.0.zz=[1, 2]"}, {"outlets[0].zz"});
+}
+
 TEST(ConfigErrors, UnknownKeySuggestsNearest) {
   expect_error("[base]\nteth = 40\n", {}, {"unknown key 'base.teth'", "did you mean 'base.teeth'"});
   expect_error("", {"base.teth=40"}, {"unknown key 'base.teth'", "did you mean 'base.teeth'"});

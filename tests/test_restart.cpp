@@ -362,6 +362,43 @@ TEST_F(Restart, SigkillAtRandomMomentsThenResume) {
   expect_same_outputs(ref20(), d);
 }
 
+// The separator: grains fed in and taken out while the run is killed and resumed. The
+// feed's counter-based stream and the checkpointed counters give the same grains, the
+// same exits and the same outlets.csv as one uninterrupted run.
+TEST_F(Restart, SeparatorKilledAndResumedEndsBitIdentical) {
+  const std::vector<std::string> sep = {
+      "--set", "feed.x=[8, 12]", "--set", "feed.rate=3", "--set", "grains.large.diameter=1.4",
+      "--set", "outlets.0.wall=\"left\"", "--set", "outlets.0.z=[4, 9]",
+      "--set", "outlets.1.wall=\"right\"", "--set", "outlets.1.z=[1.5, 3.5]"};
+  const fs::path ref = tmp("sep-ref"), d = tmp("sep-killed");
+  const Proc one = run(run_args(ref, 2, sep));
+  ASSERT_EQ(one.code, 0) << one.err;
+  const std::uint32_t seed = random_seed();
+  SCOPED_TRACE("GRANSEG_TEST_SEED=" + std::to_string(seed));
+  std::mt19937 rng(seed);
+  const fs::path ck = d / "checkpoint" / "state.bin";
+  auto args = run_args(d, 1, sep);
+  int kills = 0;
+  for (int round = 0; round < 4; ++round) {
+    const pid_t pid = spawn(args, tmp("sep.out"), tmp("sep.err"));
+    ASSERT_TRUE(wait_for_file(ck, pid));
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 250)(rng)));
+    if (::kill(pid, SIGKILL) == 0 && wait_code(pid) == 128 + SIGKILL) ++kills;
+    args = resume_args(d, round % 2 + 1);
+  }
+  EXPECT_GE(kills, 2) << "the runs ended before the kills";
+  const Proc p = run(resume_args(d, 1));
+  ASSERT_EQ(p.code, 0) << p.err;
+  expect_same_outputs(ref, d);
+  const std::string outlets = slurp(ref / "outlets.csv");
+  EXPECT_GT(lines(outlets), 10);
+  EXPECT_TRUE(outlets == slurp(d / "outlets.csv")) << "outlets.csv differs";
+  // Something was fed and something left, or the test proves nothing.
+  const std::string series = slurp(ref / "series.csv");
+  EXPECT_NE(series.find("fed_small"), std::string::npos);
+  EXPECT_NE(slurp(ref / "run.json").find("\"outlet0_throughput\""), std::string::npos);
+}
+
 TEST_F(Restart, ResumeCyclesPastThePlannedEndExtendsTheRun) {
   const fs::path d = tmp("extend"), ref = tmp("extend-ref");
   ASSERT_EQ(run(run_args(d, 1, {"--set", "run.cycles=6"})).code, 0);

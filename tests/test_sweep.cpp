@@ -293,6 +293,11 @@ TEST_F(TinySweep, LayoutAndSummary) {
   EXPECT_EQ(lines[4].rfind("1.0,1.4,", 0), 0u) << lines[4];
   EXPECT_EQ(lines[4].substr(lines[4].size() - 2), ",2");
   EXPECT_EQ(summary, reference());
+  // `granseg plot DIR` on a sweep draws its phase diagram.
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0) {
+    plot_runs({out()}, {});
+    EXPECT_EQ(slurp(out() / "figures" / "sweep.png").substr(0, 4), "\x89PNG");
+  }
 }
 
 TEST_F(TinySweep, RerunRedoesOnlyTheUnfinishedRunsAndGivesTheSameSummary) {

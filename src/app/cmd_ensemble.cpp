@@ -122,14 +122,36 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
   average_runs(run_dirs, dir / "mean");
 }
 
-void plot_runs(const std::vector<fs::path>& dirs, const fs::path& out) {
-  std::vector<std::string> args{"/usr/bin/python3", std::string(GRANSEG_SOURCE_DIR) + "/scripts/granseg_plot.py"};
-  if (!out.empty()) { args.push_back("--out"); args.push_back(out.string()); }
-  for (const auto& d : dirs) args.push_back(d.string());
+namespace {
+
+void run_script(const std::vector<std::string>& args, const fs::path& what) {
   int status = 0;
   waitpid(spawn_process(args), &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw InputError(fmt::format("plot: the plotting script failed for {}", dirs.empty() ? "" : dirs[0].string()));
+    throw InputError(fmt::format("plot: the plotting script failed for {}", what.string()));
+}
+
+// A sweep directory is drawn as its phase diagram (from summary.csv), not as a run.
+bool is_sweep_dir(const fs::path& d) { return fs::exists(d / "summary.csv") && fs::is_directory(d / "points"); }
+
+}  // namespace
+
+void plot_runs(const std::vector<fs::path>& dirs, const fs::path& out) {
+  const std::string python = "/usr/bin/python3";
+  const std::string scripts = std::string(GRANSEG_SOURCE_DIR) + "/scripts/";
+  std::vector<fs::path> runs;
+  for (const auto& d : dirs) {
+    if (!is_sweep_dir(d)) { runs.push_back(d); continue; }
+    std::vector<std::string> args{python, scripts + "sweep_plot.py", d.string()};
+    // --out names one PNG: it goes to the sweep only when the sweep is all there is.
+    if (!out.empty() && dirs.size() == 1) { args.push_back("--out"); args.push_back(out.string()); }
+    run_script(args, d);
+  }
+  if (runs.empty()) return;
+  std::vector<std::string> args{python, scripts + "granseg_plot.py"};
+  if (!out.empty()) { args.push_back("--out"); args.push_back(out.string()); }
+  for (const auto& d : runs) args.push_back(d.string());
+  run_script(args, runs.front());
 }
 
 }  // namespace granseg

@@ -1,4 +1,6 @@
 #include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -128,6 +130,56 @@ void render_run_strip(const fs::path& dir, const std::vector<double>& cycles, co
   for (auto& s : scenes) s.z_max = zmax;  // one vertical scale for the whole strip
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
   render_png_2d_strip(scenes, out);
+}
+
+// Every snapshot rendered in cycle order into a scratch folder next to the output, then
+// encoded by ffmpeg (H.264, yuv420p so that browsers and players take it) into a
+// temporary file renamed into place: a reader never sees half a movie.
+fs::path render_movie(const fs::path& dir, const fs::path& out, double fps) {
+  if (!(fps > 0 && fps <= 120)) throw InputError(fmt::format("render: --fps = {} must be in (0, 120]", fps));
+  const Config cfg = run_config(dir);
+  const auto snaps = list_snapshots(dir);
+  const fs::path mp4 = out.empty() ? dir / "figures" / "movie.mp4" : out;
+  if (mp4.extension() != ".mp4") throw InputError(fmt::format("render: --movie writes MP4; {} does not end in .mp4", mp4.string()));
+  if (::access("/usr/bin/ffmpeg", X_OK) != 0)
+    throw InputError("render --movie needs ffmpeg (/usr/bin/ffmpeg): apt-get install ffmpeg (scripts/install-deps.sh does)");
+  fs::create_directories(mp4.has_parent_path() ? mp4.parent_path() : fs::path("."));
+  const fs::path frames = mp4.parent_path() / fmt::format(".{}.frames-{}", mp4.filename().string(), ::getpid());
+  fs::remove_all(frames);
+  fs::create_directories(frames);
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() { std::error_code ec; fs::remove_all(p, ec); }
+  } cleanup{frames};
+  int k = 0;
+  if (cfg.system.dimension == 3) {
+    for (const auto& [c, snap] : snaps) render_png_3d(scene3d_of(cfg, snap, static_cast<double>(c)), frames / fmt::format("{:06}.png", k++));
+  } else {
+    // One vertical scale for every frame, so that the picture does not jump.
+    std::vector<RenderScene2D> scenes;
+    double zmax = 0;
+    for (const auto& [c, snap] : snaps) {
+      scenes.push_back(scene_of(cfg, snap, static_cast<double>(c)));
+      zmax = std::max(zmax, scenes.back().z_max);
+    }
+    for (auto& sc : scenes) {
+      sc.z_max = zmax;
+      render_png_2d(sc, frames / fmt::format("{:06}.png", k++));
+    }
+  }
+  const fs::path tmp = mp4.parent_path() / fmt::format(".{}.tmp-{}.mp4", mp4.filename().string(), ::getpid());
+  const std::vector<std::string> args{"/usr/bin/ffmpeg", "-loglevel", "error", "-y", "-framerate", fmt::format("{}", fps),
+                                      "-i", (frames / "%06d.png").string(), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                      "-c:v", "libx264", "-pix_fmt", "yuv420p", tmp.string()};
+  int status = 0;
+  waitpid(spawn_process(args), &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw OutputError(fmt::format("render: ffmpeg failed to encode {} frames into {}", k, mp4.string()));
+  }
+  fs::rename(tmp, mp4);
+  return mp4;
 }
 
 }  // namespace granseg

@@ -18,6 +18,10 @@ void print_check(const Config& cfg, const std::string& source);
 std::filesystem::path render_run(const std::filesystem::path& dir, std::optional<double> cycle,
                                  const std::filesystem::path& out);
 // Several snapshots of one run stacked into one picture (the paper's Fig. 1).
+// `granseg render DIR --movie`: every snapshot as one frame of an MP4 (ffmpeg), at `fps`
+// frames per second; default output DIR/figures/movie.mp4.
+std::filesystem::path render_movie(const std::filesystem::path& dir, const std::filesystem::path& out, double fps);
+
 void render_run_strip(const std::filesystem::path& dir, const std::vector<double>& cycles,
                       const std::filesystem::path& out);
 

@@ -70,7 +70,11 @@ int main(int argc, char** argv) {
   auto* render = app.add_subcommand("render", "PNG picture of a run's snapshot");
   render->add_option("DIR", dir, "run directory")->required();
   render->add_option("--cycle", cycle, "snapshot nearest this cycle (default: the last)");
-  render->add_option("--out", out, "PNG file (default DIR/figures/snapshot-CYCLE.png)");
+  render->add_option("--out", out, "PNG file (default DIR/figures/snapshot-CYCLE.png; with --movie DIR/figures/movie.mp4)");
+  bool movie = false;
+  double fps = 10;
+  render->add_flag("--movie", movie, "every snapshot as a frame of an MP4 (needs ffmpeg)");
+  render->add_option("--fps", fps, "frames per second of --movie (default 10)");
 
   std::vector<std::string> dirs;
   auto* plot = app.add_subcommand("plot", "the run's figures (profiles, centre of mass, trajectories, flow)");
@@ -144,7 +148,8 @@ int main(int argc, char** argv) {
     } else if (*check) {
       print_check(load(config, sets), config.empty() ? "<defaults>" : config);
     } else if (*render) {
-      fmt::print("{}\n", render_run(dir, cycle, out).string());
+      if (movie && cycle) throw InputError("render: --movie uses every snapshot; drop --cycle");
+      fmt::print("{}\n", (movie ? render_movie(dir, out, fps) : render_run(dir, cycle, out)).string());
     } else if (*plot) {
       std::vector<fs::path> paths(dirs.begin(), dirs.end());
       plot_runs(paths, out);

@@ -94,6 +94,8 @@ class Driver {
     info_.start_time = iso_time_now();
     engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(s));
     init_separator();
+    for (std::size_t i = 0; i < engine_->state().size(); ++i)
+      ++initial_[engine_->state().species[i] == Species::large ? 1 : 0];
     init_observers();
     open_writers(false);
     set_status("running", "");
@@ -163,6 +165,8 @@ class Driver {
   }
   std::vector<std::pair<std::string, double>> separator_counters() const {
     auto c = tally_.counters();
+    c.emplace_back("initial.small", static_cast<double>(initial_[0]));
+    c.emplace_back("initial.large", static_cast<double>(initial_[1]));
     if (feeder_) {
       c.emplace_back("feed.next", static_cast<double>(feeder_->counters.next));
       c.emplace_back("feed.small", static_cast<double>(feeder_->counters.small));
@@ -173,8 +177,10 @@ class Driver {
   void restore_separator(const std::vector<std::pair<std::string, double>>& c) {
     tally_.restore(c);
     for (const auto& [name, v] : c) {
-      if (!feeder_) break;
       const auto n = static_cast<std::uint64_t>(v);
+      if (name == "initial.small") initial_[0] = n;
+      if (name == "initial.large") initial_[1] = n;
+      if (!feeder_) continue;
       if (name == "feed.next") feeder_->counters.next = n;
       if (name == "feed.small") feeder_->counters.small = n;
       if (name == "feed.large") feeder_->counters.large = n;
@@ -202,6 +208,8 @@ class Driver {
     const auto& end = series.rows.back();
     auto col = [](const std::vector<double>& r, int c) { return r[static_cast<std::size_t>(c)]; };
     const double fed_small = col(end, c_fs) - col(*start, c_fs), fed_large = col(end, c_fl) - col(*start, c_fl);
+    info_.extra.emplace_back("initial_small", static_cast<double>(initial_[0]));
+    info_.extra.emplace_back("initial_large", static_cast<double>(initial_[1]));
     info_.extra.emplace_back("steady_from_cycle", col(*start, c_cycle));
     info_.extra.emplace_back("holdup_small", col(end, c_hs));
     info_.extra.emplace_back("holdup_large", col(end, c_hl));
@@ -435,6 +443,7 @@ class Driver {
   std::unique_ptr<CsvWriter> series_, profiles_, flow_csv_, traj_, outlets_;
   std::unique_ptr<Feeder<D>> feeder_;
   OutletTally tally_;
+  std::array<std::uint64_t, 2> initial_{0, 0};  // grains by species (small, large) before settling
   std::int64_t p_series_, p_profile_, p_flow_, p_snapshot_, p_traj_, p_ckpt_, p_sample_, end_step_, stop_step_;
   RunInfo info_;
   bool progress_shown_ = false;

@@ -699,6 +699,24 @@ void apply_set(toml::table& table, const std::string& key_eq_value) {
   const auto parts = split(key, '.');
   if (std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }))
     throw InputError(fmt::format("--set '{}': '{}' is not a dotted key", key_eq_value, key));
+  // outlets.N.KEY sets KEY of the N-th [[outlets]] entry (N = their count adds one), so
+  // that a sweep can move an outlet.
+  if (parts.size() == 3 && parts[0] == "outlets" && !parts[1].empty() &&
+      std::all_of(parts[1].begin(), parts[1].end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
+    toml::node* n = table.get("outlets");
+    if (!n) n = &table.insert("outlets", toml::array{}).first->second;
+    toml::array* list = n->as_array();
+    if (!list) throw InputError(fmt::format("--set '{}': outlets is not an array of tables", key_eq_value));
+    const std::size_t index = parts[1].size() > 6 ? std::size_t(-1) : std::stoul(parts[1]);
+    if (index > list->size())
+      throw InputError(fmt::format("--set '{}': there are {} outlets; N in outlets.N.{} is 0 ... {}", key_eq_value,
+                                   list->size(), parts[2], list->size()));
+    if (index == list->size()) list->push_back(toml::table{});
+    toml::table* entry = (*list)[index].as_table();
+    if (!entry) throw InputError(fmt::format("--set '{}': outlets[{}] is not a table", key_eq_value, index));
+    assign_set_value(*entry, parts[2], trim(std::string_view(key_eq_value).substr(eq + 1)));
+    return;
+  }
   toml::table* cur = &table;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     toml::node* n = cur->get(parts[i]);

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "engine/random.hpp"
 #include "io/errors.hpp"
@@ -16,14 +18,24 @@ Feeder<D>::Feeder(const Config& cfg, const EngineParams<D>& params)
       base_top_(params.base.top()),
       base_diameter_(params.base.diameter) {}
 
-// The top of the layer under the feed: the highest grain surface within it.
+// The top of the layer under the feed: walking up the grain tops in the feed column
+// (feed.x widened by one diameter) from the base, the last one within a grain and a
+// half of the one below. Grains flying above a gap (fed ones still falling, grains
+// thrown up by the base) do not count: were they the surface, each new grain would
+// enter above the last and the feed would climb to the lid.
 template <int D>
-double Feeder<D>::surface_height(const State<D>& s) const {
-  double top = 0;
+double Feeder<D>::surface_height(const State<D>& s, double floor) const {
+  std::vector<double> tops;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const double x = s.pos[i][0];
-    if (x >= cfg_.feed.x0 - 1.0 && x <= cfg_.feed.x1 + 1.0)
-      top = std::max(top, s.pos[i][D - 1] + 0.5 * s.diameter[i]);
+    if (x >= cfg_.feed.x0 - 1.0 && x <= cfg_.feed.x1 + 1.0) tops.push_back(s.pos[i][D - 1] + 0.5 * s.diameter[i]);
+  }
+  std::sort(tops.begin(), tops.end());
+  const double gap = 1.5 * std::max(cfg_.feed.large.diameter, cfg_.feed.small.diameter);
+  double top = floor;
+  for (const double t : tops) {
+    if (t > top + gap) break;
+    top = std::max(top, t);
   }
   return top;
 }
@@ -32,7 +44,7 @@ template <int D>
 bool Feeder<D>::try_insert(State<D>& s, std::uint64_t k, double base_offset) {
   const auto& f = cfg_.feed;
   const double lowest = base_top_ + base_offset + 0.5 * base_diameter_;
-  const double surface = std::max(surface_height(s), lowest);
+  const double surface = surface_height(s, lowest);
   for (std::uint64_t attempt = 0; attempt < 64; ++attempt) {
     const Uniform4 u = uniform4(cfg_.run.seed, Stream::feed, k * 64 + attempt);
     const bool large = u.u[0] < f.fraction;

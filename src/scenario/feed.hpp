@@ -29,7 +29,7 @@ class Feeder {
 
  private:
   bool try_insert(State<D>& s, std::uint64_t k, double base_offset);
-  double surface_height(const State<D>& s) const;
+  double surface_height(const State<D>& s, double floor) const;
 
   Config cfg_;
   double steps_per_cycle_;
