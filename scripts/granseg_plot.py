@@ -92,6 +92,8 @@ class Run:
         self.width = read_width(path)
 
     def table(self, name):
+        if name not in self.data:  # files only some runs have (outlets.csv)
+            self.data[name] = read_csv(os.path.join(self.path, name))
         t = self.data[name]
         return t if has_rows(t) else None
 

@@ -13,6 +13,11 @@ KIND:
   flow          mean horizontal velocity against height (flow profile), averaged over
                 the flow blocks after the first, with a band of one standard error
   cylinder      radial centre of mass of large and small grains against time (fig5)
+  separator     the operating sweep of the separator: maps over feed rate x large-outlet
+                height of each product's purity (annotated with the throughput), the
+                outflow of the chosen operating point against time; writes FILE.md
+                beside FILE.png with the table and the chosen point (its run directory
+                on the line "best: DIR")
 
 Curve labels come from each DIR's config.toml. Reading and trajectory drawing are
 shared with granseg_plot.py (same folder).
@@ -189,7 +194,119 @@ def cylinder(dirs, out, title):
     save(fig, out, title)
 
 
-KINDS = {"com": com, "trajectories": trajectories, "flow": flow, "cylinder": cylinder}
+def run_json(path):
+    import json
+    try:
+        with open(os.path.join(path, "run.json")) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return {}
+
+
+def separator_point(d):
+    """Feed rate, large-outlet window and steady-state numbers of one separator run."""
+    c, j = config(d), run_json(d)
+    outlets = c.get("outlets", [])
+    large_outlet = next((k for k, o in enumerate(outlets) if o.get("wall") == "left"), 0)
+    small_outlet = next((k for k, o in enumerate(outlets) if o.get("wall") == "right"), 1)
+    z = outlets[large_outlet].get("z", [float("nan")] * 2) if outlets else [float("nan")] * 2
+
+    def g(key):
+        v = j.get(key)
+        return float(v) if isinstance(v, (int, float)) else float("nan")
+
+    rate = float(c.get("feed", {}).get("rate", float("nan")))
+    t_l, t_s = g(f"outlet{large_outlet}_throughput"), g(f"outlet{small_outlet}_throughput")
+    return {
+        "dir": d, "rate": rate, "z0": float(z[0]), "z1": float(z[1]),
+        "large_throughput": t_l, "small_throughput": t_s,
+        "purity_large": g(f"outlet{large_outlet}_large_share"),
+        "purity_small": 1.0 - g(f"outlet{small_outlet}_large_share"),
+        "recovery_large": g("recovery_large"), "recovery_small": g("recovery_small"),
+        "holdup": g("holdup_small") + g("holdup_large"),
+        "out_share": (t_l + t_s) / rate if rate > 0 else float("nan"),
+        "finished": j.get("status") == "finished",
+    }
+
+
+def best_point(points):
+    """Best mean purity among the points in steady state (outflow >= 80% of the feed);
+    ties (within 0.01) go to the higher feed rate."""
+    steady = [p for p in points if p["finished"] and np.isfinite(p["purity_large"]) and
+              np.isfinite(p["purity_small"]) and p["out_share"] >= 0.8]
+    if not steady:
+        return None
+    top = max(0.5 * (p["purity_large"] + p["purity_small"]) for p in steady)
+    near = [p for p in steady if 0.5 * (p["purity_large"] + p["purity_small"]) >= top - 0.01]
+    return max(near, key=lambda p: p["rate"])
+
+
+def separator(dirs, out, title):
+    points = [separator_point(d) for d in dirs]
+    rates = sorted({p["rate"] for p in points if np.isfinite(p["rate"])})
+    heights = sorted({p["z0"] for p in points if np.isfinite(p["z0"])})
+    best = best_point(points)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), gridspec_kw={"width_ratios": [1, 1, 1.15]})
+    for ax, key, name in ((axes[0], "purity_large", "large-outlet purity (share large)"),
+                          (axes[1], "purity_small", "small-outlet purity (share small)")):
+        grid = np.full((len(heights), len(rates)), np.nan)
+        for p in points:
+            if p["rate"] in rates and p["z0"] in heights:
+                grid[heights.index(p["z0"]), rates.index(p["rate"])] = p[key]
+        if not rates or not heights:
+            gp.no_data(ax, name)
+            continue
+        im = ax.imshow(grid, origin="lower", cmap="viridis", vmin=0.0, vmax=1.0, aspect="auto")
+        for p in points:
+            if p["rate"] in rates and p["z0"] in heights:
+                i, k = heights.index(p["z0"]), rates.index(p["rate"])
+                thr = p["large_throughput"] if key == "purity_large" else p["small_throughput"]
+                ax.text(k, i, f"{p[key]:.2f}\n{thr:.2f}/cyc", ha="center", va="center", fontsize=8,
+                        color="white" if not np.isfinite(p[key]) or p[key] < 0.6 else "black")
+                if best is not None and p["dir"] == best["dir"]:
+                    ax.add_patch(plt.Rectangle((k - 0.5, i - 0.5), 1, 1, fill=False, ec="red", lw=2))
+        ax.set_xticks(range(len(rates)), [f"{r:g}" for r in rates])
+        ax.set_yticks(range(len(heights)), [f"{h:g}" for h in heights])
+        ax.set_xlabel("feed rate (grains per cycle)")
+        ax.set_ylabel(f"large outlet, lower edge z ({gp.LENGTH})")
+        ax.set_title(name, fontsize=10)
+        fig.colorbar(im, ax=ax, fraction=0.046)
+    ax = axes[2]
+    if best is not None:
+        t = gp.Run(best["dir"]).table("outlets.csv")
+        if t is not None:
+            cyc, k, sm, la = gp.num(t, "cycle"), gp.num(t, "outlet"), gp.num(t, "small"), gp.num(t, "large")
+            for outlet, col in ((0, "black"), (1, "0.5")):
+                sel = k == outlet
+                if not np.any(sel):
+                    continue
+                c = cyc[sel]
+                ax.plot(c, np.cumsum(la[sel]), "-", color=col, lw=1.3, label=f"outlet {outlet}: large")
+                ax.plot(c, np.cumsum(sm[sel]), "--", color=col, lw=1.3, label=f"outlet {outlet}: small")
+            ax.set_xlabel("cycle")
+            ax.set_ylabel("grains out (cumulative)")
+            ax.set_title(f"chosen point: rate {best['rate']:g}, large outlet z [{best['z0']:g}, {best['z1']:g}]",
+                         fontsize=10)
+            ax.legend(frameon=False, fontsize=8)
+    else:
+        gp.no_data(ax, "a steady operating point")
+    save(fig, out, title)
+
+    md = ["| feed rate | large outlet z | large out /cycle | purity large | small out /cycle | purity small | "
+          "recovery large | recovery small | hold-up | outflow / feed |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
+    for p in sorted(points, key=lambda p: (p["rate"], p["z0"])):
+        md.append(f"| {p['rate']:g} | [{p['z0']:g}, {p['z1']:g}] | {p['large_throughput']:.3f} | "
+                  f"{p['purity_large']:.3f} | {p['small_throughput']:.3f} | {p['purity_small']:.3f} | "
+                  f"{p['recovery_large']:.3f} | {p['recovery_small']:.3f} | {p['holdup']:.0f} | "
+                  f"{p['out_share']:.2f} |")
+    md.append("")
+    md.append("best: " + (best["dir"] if best else "none"))
+    with open(os.path.splitext(out)[0] + ".md", "w") as f:
+        f.write("\n".join(md) + "\n")
+
+
+KINDS = {"com": com, "trajectories": trajectories, "flow": flow, "cylinder": cylinder, "separator": separator}
 
 
 def main(argv):

@@ -65,6 +65,23 @@ TEST(PaperTable, FullScaleMatchesThePaper) {
   EXPECT_EQ(cyl.base.teeth, 11);
   EXPECT_FALSE(cyl.contact.transverse);
   EXPECT_DOUBLE_EQ(cyl.grains.fraction, 0.33);
+
+  // The separator: the paper's box and mixture, a feed near the centre, the large
+  // outlet on the left wall above the small one on the right; 3 rates x 3 heights.
+  const auto sep = paper_experiment("separator", PaperScale::full);
+  ASSERT_EQ(sep.variants.size(), 9u);
+  const Config cs = parse_config_string("", sep.variants[0].sets);
+  EXPECT_DOUBLE_EQ(cs.system.width, 180);
+  EXPECT_EQ(cs.base.teeth, 20);
+  EXPECT_DOUBLE_EQ(cs.grains.large.diameter, 1.4);
+  EXPECT_DOUBLE_EQ(cs.grains.fraction, 0.15);
+  ASSERT_TRUE(cs.feed.enabled);
+  EXPECT_LT(cs.feed.x0, 90.0);
+  EXPECT_GT(cs.feed.x1, 90.0);
+  ASSERT_EQ(cs.outlets.size(), 2u);
+  EXPECT_EQ(cs.outlets[0].wall, OutletWall::left);
+  EXPECT_EQ(cs.outlets[1].wall, OutletWall::right);
+  EXPECT_GT(cs.outlets[0].lo, cs.outlets[1].lo);
 }
 
 // Every experiment's configs parse at every scale (dt accepted for the stiff laws too),
@@ -123,6 +140,11 @@ TEST_P(PaperTiny, RunsMeasuresAndDraws) {
     // The snapshot rendering of 3D may be unavailable; the radial plot is always drawn.
     EXPECT_TRUE(fs::exists(out / "figures" / "fig5-com.png"));
     EXPECT_TRUE(fs::exists(out / "figures" / "fig5.png") || readme.find("not drawn") != std::string::npos);
+  } else if (fig == "separator") {
+    // The map is always drawn; the picture needs a point in steady state.
+    EXPECT_GT(fs::file_size(out / "figures" / "separator-map.png"), 1000u);
+    EXPECT_NE(readme.find("| feed rate | large outlet z |"), std::string::npos) << readme;
+    EXPECT_EQ(fs::exists(out / "figures" / "separator.png"), readme.find("best: none") == std::string::npos);
   } else {
     EXPECT_GT(fs::file_size(out / "figures" / (fig + ".png")), 1000u);
   }

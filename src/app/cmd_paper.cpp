@@ -253,6 +253,7 @@ std::string figure_kind(PaperFigure f) {
     case PaperFigure::trajectories: return "trajectories";
     case PaperFigure::flow: return "flow";
     case PaperFigure::cylinder: return "cylinder";
+    case PaperFigure::separator: return "separator";
   }
   return "?";
 }
@@ -338,6 +339,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
                                         scale == PaperScale::full ? "" : fmt::format(" ({} form)", scale_name(scale)));
   const auto t_fig = Clock::now();
   std::string figure_error;  // reported after README.md is written, so the numbers survive
+  std::string separator_table;  // separator: the operating sweep's table, from the figure script
   if (!data_dirs.empty()) try {
     auto script = [&](const std::string& sub, const fs::path& png) {
       std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), sub, "--out", png.string(),
@@ -386,6 +388,28 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
         }
         break;
       }
+      case PaperFigure::separator: {
+        const fs::path map_png = figs / (figure + "-map.png");
+        script("separator", map_png);
+        separator_table = read_file(figs / (figure + "-map.md"));
+        figure_notes.push_back(fmt::format("figures/{}-map.png: purity of each product over feed rate x large-outlet "
+                                           "height, and the outflow of the chosen point", figure));
+        const auto at = separator_table.find("best: ");
+        const std::string best =
+            at == std::string::npos ? "none" : separator_table.substr(at + 6, separator_table.find('\n', at) - at - 6);
+        if (best != "none") {
+          render_run(best, std::nullopt, main_png);
+          figure_notes.push_back(fmt::format("figures/{}.png: the chosen point's last snapshot (feed band and outlets "
+                                             "marked)", figure));
+          try {
+            render_movie(best, figs / (figure + ".mp4"), 10);
+            figure_notes.push_back(fmt::format("figures/{}.mp4: the chosen point's run, one frame per snapshot", figure));
+          } catch (const std::exception& ex) {
+            figure_notes.push_back(fmt::format("figures/{}.mp4: not made ({})", figure, ex.what()));
+          }
+        }
+        break;
+      }
     }
   } catch (const std::exception& ex) {
     figure_error = ex.what();
@@ -412,7 +436,13 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   md += "## Results\n\n";
   const bool radial = e.figure == PaperFigure::cylinder;
   const std::string ax = radial ? "r" : "x";
-  if (e.figure != PaperFigure::flow) {  // the flow experiment has one species only
+  if (e.figure == PaperFigure::separator) {
+    md += "Steady state: the second half of each run. Throughput: grains per cycle out of each outlet; purity: "
+          "share of the wanted species in each product (large on the left, small on the right); recovery: share "
+          "of each species fed that left by its own outlet; hold-up: grains in the box at the end. The chosen "
+          "point has the best mean purity among those whose outflow is at least 80% of the feed.\n\n";
+    md += separator_table.empty() ? "(no table: the figure step failed)\n" : separator_table;
+  } else if (e.figure != PaperFigure::flow) {  // the flow experiment has one species only
     md += fmt::format("| variant | teeth (width) | runs | large com_{0} start | large com_{0} end | small com_{0} end | "
                       "large - small |{1} direction | wall per run (s) | CPU per run (s) |\n",
                       ax, radial ? "" : " large in left half |");

@@ -28,6 +28,7 @@ struct Size {
   double fig4_cycles = 35000;  // fig4: trajectories once segregation has ended
   double flow_cycles = 4000;
   double cyl_cycles = 2000;
+  double sep_cycles = 6000;  // separator: each point of the operating sweep
   int runs = 6;              // runs per ensemble
   double settle = 20;        // run.settle_cycles
   double series_every = 10, profile_every = 500, flow_every = 500, snapshot_every = 1000;
@@ -43,14 +44,14 @@ Size size_of(PaperScale scale) {
       // machine); large grains of 1.4 (1.2) reach the wall in about 800 (2000+) cycles.
       // fig3's 16 runs get the fewest cycles, as its curves have separated by 1000.
       return {.width = 90, .cylinder = 60, .cyl_tooth = 8.2, .cycles = 1600, .fig2_cycles = 2000,
-              .fig3_cycles = 1000, .fig4_cycles = 1600, .flow_cycles = 600, .cyl_cycles = 300,
+              .fig3_cycles = 1000, .fig4_cycles = 1600, .flow_cycles = 600, .cyl_cycles = 300, .sep_cycles = 2500,
               .runs = 2, .profile_every = 250, .flow_every = 100, .snapshot_every = 400};
     case PaperScale::tiny:
       break;
   }
   return {.width = 36, .flow_width = 36, .cylinder = 16, .cyl_tooth = 4, .layers = 4, .cyl_layers = 3,
           .cycles = 16, .fig2_cycles = 16, .fig3_cycles = 16, .fig4_cycles = 16, .flow_cycles = 16,
-          .cyl_cycles = 4, .runs = 2, .settle = 4, .series_every = 1, .profile_every = 4,
+          .cyl_cycles = 4, .sep_cycles = 16, .runs = 2, .settle = 4, .series_every = 1, .profile_every = 4,
           .flow_every = 4, .snapshot_every = 4, .trajectory_every = 2};
 }
 
@@ -102,7 +103,7 @@ const char* scale_name(PaperScale scale) {
 }
 
 const std::vector<std::string>& paper_experiment_names() {
-  static const std::vector<std::string> names{"fig1", "fig2", "fig3", "fig4", "fig5", "flow", "laws"};
+  static const std::vector<std::string> names{"fig1", "fig2", "fig3", "fig4", "fig5", "flow", "laws", "separator"};
   return names;
 }
 
@@ -188,6 +189,31 @@ PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
                        "grains.large.fraction=0.33", "contact.transverse=false", "base.teeth=11"});
     if (s.cyl_tooth > 0) sets.push_back("base.tooth_width=" + num(s.cyl_tooth));
     e.variants.push_back({"run", sets, 1});
+  } else if (name == "separator") {
+    e.caption = "Separator: the device the paper proposes, fed continuously near the centre (15% large of "
+                "diameter 1.4, 20 teeth), large outlet high on the left wall, small outlet low on the right; "
+                "an operating sweep over feed rate and large-outlet height";
+    e.figure = PaperFigure::separator;
+    e.cycles = s.sep_cycles;
+    // Rates per unit width as at the paper's width: 0.5, 1 and 2 grains per cycle over
+    // 180. The bed starts at 4 layers; the low right outlet drains it to its level.
+    const double w = s.width;
+    const double per = w / 180.0;
+    const bool tiny = scale == PaperScale::tiny;
+    const std::vector<double> rates = tiny ? std::vector<double>{2, 4} : std::vector<double>{0.5 * per, per, 2 * per};
+    const std::vector<double> heights = tiny ? std::vector<double>{3, 5} : std::vector<double>{3, 5, 7};
+    const double feed_half = std::max(2.0, w / 36.0);  // feed over the middle 1/18 of the box
+    for (double rate : rates)
+      for (double h : heights) {
+        auto sets = mixture(s, s.sep_cycles, 1.4, 20);
+        sets[1] = "grains.layers=" + num(tiny ? 3.0 : 4.0);
+        sets = plus(sets, {fmt::format("feed.x=[{}, {}]", num(0.5 * w - feed_half), num(0.5 * w + feed_half)),
+                           "feed.rate=" + num(rate), "outlets.0.wall=\"left\"",
+                           fmt::format("outlets.0.z=[{}, {}]", num(h), num(h + 3.0)), "outlets.1.wall=\"right\"",
+                           "outlets.1.z=[2.0, 4.5]",
+                           "output.snapshot_every=" + num(s.sep_cycles / 50.0)});
+        e.variants.push_back({fmt::format("rate{}-z{}", num(rate), num(h)), sets, 1});
+      }
   } else {
     std::string known;
     for (const auto& n : paper_experiment_names()) known += (known.empty() ? "" : ", ") + n;

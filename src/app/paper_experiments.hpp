@@ -22,6 +22,7 @@ enum class PaperFigure {
   trajectories,  // fig4: the last trajectory points of several runs, one panel each
   flow,          // flow: mean horizontal velocity against height
   cylinder,      // fig5: rendering of the last snapshot and radial centres of mass
+  separator,     // separator: purity maps of the operating sweep, the best point drawn
 };
 
 struct PaperVariant {
@@ -31,7 +32,7 @@ struct PaperVariant {
 };
 
 struct PaperExperiment {
-  std::string name;     // fig1 ... fig5, flow, laws
+  std::string name;     // fig1 ... fig5, flow, laws, separator
   std::string caption;  // what the paper's figure shows
   PaperFigure figure = PaperFigure::com;
   PaperScale scale = PaperScale::full;
@@ -41,7 +42,7 @@ struct PaperExperiment {
   std::vector<double> strip_cycles;  // fig1: the snapshots stacked in the strip
 };
 
-// fig1, fig2, fig3, fig4, fig5, flow, laws.
+// fig1, fig2, fig3, fig4, fig5, flow, laws, separator.
 const std::vector<std::string>& paper_experiment_names();
 
 // The experiment called `name` at `scale`; an unknown name is an InputError that
