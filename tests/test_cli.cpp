@@ -14,69 +14,18 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Proc {
-  int code = -1;
-  std::string out, err;
-};
+using granseg::testing::Proc;
+using granseg::testing::slurp;
+using granseg::testing::TempDir;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "granseg-cli-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Runs granseg with `args`; a guard of 60 s keeps a wrongly accepted full run from hanging.
-Proc granseg(const std::vector<std::string>& args) {
-  static int counter = 0;
-  const std::string base = (fs::temp_directory_path() /
-                            ("granseg-cli-proc-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
-                               .string();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open((base + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open((base + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (o < 0 || e < 0) ::_exit(126);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    ::alarm(60);
-    std::vector<char*> argv{const_cast<char*>(GRANSEG_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  Proc p;
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
-  p.code = WIFEXITED(st) ? WEXITSTATUS(st) : WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1;
-  p.out = slurp(base + ".out");
-  p.err = slurp(base + ".err");
-  fs::remove(base + ".out");
-  fs::remove(base + ".err");
-  return p;
-}
+// A guard of 60 s keeps a wrongly accepted full run from hanging.
+Proc granseg(const std::vector<std::string>& args) { return granseg::testing::run_granseg(args, 60); }
 
 bool one_line(const std::string& s) {
   return s.size() > 1 && s.back() == '\n' && std::count(s.begin(), s.end(), '\n') == 1;

@@ -21,68 +21,20 @@
 #include "io/checkpoint.hpp"
 #include "io/errors.hpp"
 #include "scenario/config_parse.hpp"
+#include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace granseg;
 
 namespace {
 
-struct Proc {
-  int code = -1;  // exit status, or 128 + signal
-  std::string out, err;
-};
+using granseg::testing::Proc;
+using granseg::testing::slurp;
+using granseg::testing::TempDir;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "granseg-faults-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
+// args[0] is the program.
 Proc run(const std::vector<std::string>& args) {
-  static int counter = 0;
-  const std::string base = (fs::temp_directory_path() / ("granseg-faults-proc-" + std::to_string(::getpid()) +
-                                                         "-" + std::to_string(counter++))).string();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open((base + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open((base + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (o < 0 || e < 0) ::_exit(126);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  Proc p;
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
-  p.code = WIFEXITED(st) ? WEXITSTATUS(st) : WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1;
-  p.out = slurp(base + ".out");
-  p.err = slurp(base + ".err");
-  fs::remove(base + ".out");
-  fs::remove(base + ".err");
-  return p;
+  return granseg::testing::run_process(args[0], {args.begin() + 1, args.end()}, 600);
 }
 
 std::vector<std::string> small_system() {
