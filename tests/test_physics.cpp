@@ -14,6 +14,7 @@
 #include <cstring>
 #include <numbers>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "engine/engine.hpp"
@@ -659,6 +660,31 @@ TEST(PhysicsPaths, TrajectoryIndependentOfSkin) {
   const auto [a, rebuild_a] = run(0.3);
   const auto [b, rebuild_b] = run(1.5);
   EXPECT_NE(rebuild_a, rebuild_b);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
+}
+
+// The same for spheres on tori (the radial base map) in a cylinder: the base lists use
+// each grain's own slack, which must never let a ring contact go missing.
+TEST(PhysicsPaths, CylinderTrajectoryIndependentOfSkin) {
+  OneThread one;
+  Config c = small_config(3);
+  c.system.geometry = Geometry::cylinder;
+  c.system.width = 14.0;
+  auto run = [&](double skin) {
+    EngineParams<3> p = make_engine_params<3>(c);
+    p.skin = skin;
+    p.sort_every = 0;
+    State<3> s = make_initial_state<3>(c, p);
+    s.step = -100;
+    s.time = static_cast<double>(s.step) * p.dt;
+    Engine<3> e(p, s);
+    e.advance(700);
+    return std::make_tuple(e.state().pos, e.timings().grain_rebuilds, e.timings().base_rebuilds);
+  };
+  const auto [a, grain_a, base_a] = run(0.3);
+  const auto [b, grain_b, base_b] = run(1.2);
+  EXPECT_NE(base_a, base_b);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
 }

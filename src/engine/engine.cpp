@@ -222,7 +222,7 @@ void Engine<D>::drift() {
       dg = std::max(dg, norm2(box.separation(s.pos[i], grain_ref_[i])));
       Vec<D> rb = s.pos[i];
       rb[D - 1] -= zb_next;
-      db = std::max(db, norm2(box.separation(rb, base_ref_[i])));
+      db = std::max(db, norm2(box.separation(rb, base_ref_[i])) * base_inv_slack2_[i]);
     }
   }
   max_disp2_grain_ = dg;
@@ -276,7 +276,7 @@ void Engine<D>::maybe_rebuild() {
     return;
   }
   if (max_disp2_grain_ > half * half) rebuild_grain_lists();
-  if (max_disp2_base_ > half * half) rebuild_base_lists();
+  if (max_disp2_base_ > 1.0) rebuild_base_lists();  // already relative to each grain's slack
 }
 
 template <int D>
@@ -357,6 +357,10 @@ void Engine<D>::rebuild_base_lists() {
   base_ref_ = s.pos;
   for (auto& r : base_ref_) r[D - 1] -= zb;
   base_count_.assign(n, 0);
+  // Base grains never move in the base frame, so a grain's list stays complete until
+  // the grain itself has moved a full skin (not half, as for two moving grains); a
+  // grain above the base's reach may move that much further. Stored as 1 / slack^2.
+  base_inv_slack2_.assign(n, 0.0);
   if (p_.base.size() == 0) return;
   const double cf = cutoff_factor(p_.law);
   const double top = p_.base.top();
@@ -371,6 +375,8 @@ void Engine<D>::rebuild_base_lists() {
         const auto i = static_cast<std::size_t>(ii);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
         const Vec<2> q = map.profile(s.pos[i], zb);
+        const double slack = p_.skin + std::max(0.0, q[1] - (top + reach));
+        base_inv_slack2_[i] = 1.0 / (slack * slack);
         std::uint32_t count = 0;
         if (q[1] < top + reach) {
           std::uint32_t* row = base_nbr_.data() + i * cap;

@@ -114,6 +114,7 @@ class Engine {
   std::vector<std::uint8_t> pair_on_;
   std::vector<std::uint32_t> base_count_, base_nbr_;
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
+  std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
   double max_disp2_grain_ = 0, max_disp2_base_ = 0;
   bool lists_valid_ = false;
   double max_overlap_ = 0;
