@@ -441,6 +441,33 @@ TEST(PhysicsLiftOff, BedLeavesBaseAboveGammaOne) {
   EXPECT_GT(r.max_grain, 0.5);
 }
 
+// Settling drag (run.settle_drag, the LAMMPS-style viscous settling): while time < 0 a
+// falling grain reaches the terminal speed g / drag (exponentially, rate drag); from
+// time 0 on it falls freely, dv/dt = -g.
+TEST(PhysicsSettling, DragGivesTerminalSpeedOnlyBeforeVibration) {
+  OneThread one;
+  EngineParams<2> p;
+  p.law = LinearLaw{100.0};
+  p.g = 5.0;
+  p.settle_drag = 2.0;
+  p.dt = 0.005;
+  p.container = make_box<2>({0.0, -1.5}, {10.0, 400.0}, {Boundary::walls, Boundary::open});
+  State<2> s;
+  s.add(Species::large, 1.3, Vec2{{5.0, 300.0}}, 1.0);
+  s.step = -2000;  // 10 time units of settling: e^-20 of the start remains
+  s.time = -10.0;
+  Engine<2> e(p, s);
+  e.advance(2000);
+  ASSERT_EQ(e.state().step, 0);
+  // g / drag, whatever the mass; the half kick that ends step 0 uses the force at
+  // time 0, without drag.
+  const double at_zero = -2.5 - 0.5 * 5.0 * p.dt;
+  EXPECT_NEAR(e.state().vel[0][1], at_zero, 1e-6);
+  EXPECT_EQ(e.state().vel[0][0], 0.0);
+  e.advance(200);  // one time unit without drag
+  EXPECT_NEAR(e.state().vel[0][1], at_zero - 5.0, 1e-6);
+}
+
 // ---------------------------------------------------------------------------
 // The base motion: every base grain sits at its profile point + z_b(t) e_z with
 // z_b(t) = A (1 - cos 2 pi f t) and moves at z_b'(t) = 2 pi f A sin 2 pi f t for t > 0,

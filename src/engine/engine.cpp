@@ -404,6 +404,21 @@ void Engine<D>::rebuild_base_lists() {
   ++timings_.base_rebuilds;
 }
 
+// Gravity, and while the bed settles (time < 0) the optional viscous drag that lets
+// soft springs (linear k = 100) settle without grains driving through each other.
+template <int D>
+Vec<D> Engine<D>::external_force(std::size_t i, double drag) const {
+  Vec<D> f{};
+  f[D - 1] = -p_.g / state_.inv_mass[i];
+  if (drag > 0.0) f -= state_.vel[i] * (drag / state_.inv_mass[i]);
+  return f;
+}
+
+template <int D>
+double Engine<D>::settle_drag_now() const {
+  return state_.time < 0.0 ? p_.settle_drag : 0.0;
+}
+
 template <int D>
 void Engine<D>::forces() {
   auto& s = state_;
@@ -414,7 +429,7 @@ void Engine<D>::forces() {
   const auto& box = p_.container;
   const auto& damp = p_.damping;
   const auto& base = p_.base;
-  const double g = p_.g;
+  const double drag = settle_drag_now();
   const auto gcap = static_cast<std::size_t>(grain_cap_);
   const auto bcap = static_cast<std::size_t>(base_cap_);
   double overlap = 0;
@@ -447,12 +462,12 @@ void Engine<D>::forces() {
           overlap = std::max(overlap, 1.0 - r / sigma);
         }
       }
-      // Pass 2: per grain, gravity, then partners in ascending order, then the base.
+      // Pass 2: per grain, gravity (and settling drag), then partners in ascending
+      // order, then the base.
 #pragma omp for schedule(static)
       for (std::int64_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        Vec<D> f{};
-        f[D - 1] = -g / s.inv_mass[i];
+        Vec<D> f = external_force(i, drag);
         Spin<D> tq{};
         const double di = s.diameter[i];
         for (std::uint32_t q = lower_start_[i]; q < lower_start_[i + 1]; ++q) {
@@ -524,8 +539,7 @@ void Engine<D>::compute_forces_reference() {
   double overlap = 0;
   auto kernel = [&](const auto& law, const auto& map) {
     for (std::size_t i = 0; i < n; ++i) {
-      Vec<D> f{};
-      f[D - 1] = -p_.g / s.inv_mass[i];
+      Vec<D> f = external_force(i, settle_drag_now());
       Spin<D> tq{};
       const double di = s.diameter[i];
       for (std::size_t j = 0; j < n; ++j) {

@@ -34,6 +34,7 @@ struct EngineParams {
   double g = 5.0;
   double dt = 0.005;
   double skin = 0.3;          // Verlet skin: lists hold pairs within range + skin
+  double settle_drag = 0.0;   // while settling (time < 0): extra force -settle_drag m v
   int sort_every = 2000;      // steps between spatial sorts of the grain arrays
   double max_overlap = 0.9;   // a contact overlapping more than this share of sigma is fatal
   Container<D> container;
@@ -92,6 +93,8 @@ class Engine {
   void rebuild_base_lists();
   void spatial_sort();
   void forces();
+  Vec<D> external_force(std::size_t i, double drag) const;
+  double settle_drag_now() const;
   [[noreturn]] void report_bad_state() const;
   void remove_exited();
   [[noreturn]] void report_overlap() const;

@@ -78,6 +78,7 @@ struct RunConfig {
   double settle_cycles = 20.0;  // settling with the base at rest, before vibration starts
   int threads = 0;              // 0: all the machine's cores
   double skin = 0.3;            // neighbour-list skin (speed only: results do not depend on it)
+  double settle_drag = 0.0;     // viscous drag rate (force -drag m v) while settling; 0: none
   bool operator==(const RunConfig&) const = default;
 };
 

@@ -359,6 +359,7 @@ std::vector<Field> make_fields() {
   f.push_back(real("run.settle_cycles", GS_REF(run.settle_cycles), kNonNegative));
   f.push_back(integer("run.threads", GS_REF(run.threads), kNonNegative));
   f.push_back(real("run.skin", GS_REF(run.skin), kPositive));
+  f.push_back(real("run.settle_drag", GS_REF(run.settle_drag), kNonNegative));
 
   f.push_back(real("output.series_every", GS_REF(output.series_every), kPositive));
   f.push_back(real("output.profile_every", GS_REF(output.profile_every), kPositive));

@@ -194,6 +194,7 @@ EngineParams<D> make_engine_params(const Config& c) {
   p.g = c.gravity.g;
   p.dt = c.run.dt;
   p.skin = c.run.skin;
+  p.settle_drag = c.run.settle_drag;
   p.max_diameter = largest_diameter(c);
   p.base = make_base(c);
   auto& box = p.container;
