@@ -64,6 +64,20 @@ struct RadialMap {
   double ds(double s_grain, double s_base) const { return s_grain - s_base; }
 };
 
+// The two largest squared displacements since the last list build: a pair's distance
+// can have shrunk by at most the sum of its grains' displacements, so the lists stay
+// complete while the two largest add up to less than the skin. One fast grain then
+// costs a rebuild only when it has moved the whole skin, not half of it.
+struct Top2 {
+  double first = 0, second = 0;
+  void push(double v) {
+    if (v > first) { second = first; first = v; }
+    else if (v > second) second = v;
+  }
+  void merge(const Top2& o) { push(o.first); push(o.second); }
+};
+#pragma omp declare reduction(top2 : Top2 : omp_out.merge(omp_in)) initializer(omp_priv = Top2{})
+
 struct ForceTotals {
   double max_overlap = 0;
 };
@@ -200,13 +214,14 @@ void Engine<D>::drift() {
   const bool have_refs = lists_valid_;
   const double ztop = p_.container.hi[D - 1];
   const double zfloor = p_.container.lo[D - 1];
-  double dg = 0, db = 0;
+  Top2 dg;
+  double db = 0;
   std::int64_t first_bad = n;
   int any_exit = 0;
   const auto& box = p_.container;
   const bool openings = !box.openings.empty();
   if (openings) exit_of_.assign(s.size(), -1);
-#pragma omp parallel for schedule(static) reduction(max : dg, db, any_exit) reduction(min : first_bad)
+#pragma omp parallel for schedule(static) reduction(top2 : dg) reduction(max : db, any_exit) reduction(min : first_bad)
   for (std::int64_t i = 0; i < n; ++i) {
     s.pos[i] += s.vel[i] * dt;
     const int gone = box.enforce(s.pos[i], s.vel[i]);
@@ -219,15 +234,16 @@ void Engine<D>::drift() {
     // Written so that a NaN fails the test too.
     if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
     if (have_refs) {
-      dg = std::max(dg, norm2(box.separation(s.pos[i], grain_ref_[i])));
+      dg.push(norm2(box.separation(s.pos[i], grain_ref_[i])));
       Vec<D> rb = s.pos[i];
       rb[D - 1] -= zb_next;
       db = std::max(db, norm2(box.separation(rb, base_ref_[i])) * base_inv_slack2_[i]);
     }
   }
-  max_disp2_grain_ = dg;
+  // In units of the skin: sum of the two largest displacements.
+  grain_drift_ = std::sqrt(dg.first) + std::sqrt(dg.second);
   max_disp2_base_ = db;
-  if (first_bad < n || !std::isfinite(dg) || !std::isfinite(db)) report_bad_state();
+  if (first_bad < n || !std::isfinite(grain_drift_) || !std::isfinite(db)) report_bad_state();
   if (any_exit) remove_exited();
 }
 
@@ -268,14 +284,13 @@ void Engine<D>::report_bad_state() const {
 
 template <int D>
 void Engine<D>::maybe_rebuild() {
-  const double half = 0.5 * p_.skin;
   if (!lists_valid_) {
     rebuild_grain_lists();
     rebuild_base_lists();
     lists_valid_ = true;
     return;
   }
-  if (max_disp2_grain_ > half * half) rebuild_grain_lists();
+  if (grain_drift_ > p_.skin) rebuild_grain_lists();
   if (max_disp2_base_ > 1.0) rebuild_base_lists();  // already relative to each grain's slack
 }
 
