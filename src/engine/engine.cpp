@@ -66,8 +66,7 @@ struct RadialMap {
 
 // The two largest squared displacements since the last list build: a pair's distance
 // can have shrunk by at most the sum of its grains' displacements, so the lists stay
-// complete while the two largest add up to less than the skin. One fast grain then
-// costs a rebuild only when it has moved the whole skin, not half of it.
+// complete while the two largest add up to less than the skin.
 struct Top2 {
   double first = 0, second = 0;
   void push(double v) {
@@ -215,13 +214,18 @@ void Engine<D>::drift() {
   const double ztop = p_.container.hi[D - 1];
   const double zfloor = p_.container.lo[D - 1];
   Top2 dg;
+  // The bounding box of the displacements: the distance between any two grains has
+  // changed by at most its diagonal, however far the bed has moved as a whole (the
+  // base throws it up and catches it every cycle).
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   double db = 0;
   std::int64_t first_bad = n;
   int any_exit = 0;
   const auto& box = p_.container;
   const bool openings = !box.openings.empty();
   if (openings) exit_of_.assign(s.size(), -1);
-#pragma omp parallel for schedule(static) reduction(top2 : dg) reduction(max : db, any_exit) reduction(min : first_bad)
+#pragma omp parallel for schedule(static) reduction(top2 : dg) reduction(max : db, any_exit, hi[:3]) \
+    reduction(min : first_bad, lo[:3])
   for (std::int64_t i = 0; i < n; ++i) {
     s.pos[i] += s.vel[i] * dt;
     const int gone = box.enforce(s.pos[i], s.vel[i]);
@@ -234,14 +238,21 @@ void Engine<D>::drift() {
     // Written so that a NaN fails the test too.
     if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
     if (have_refs) {
-      dg.push(norm2(box.separation(s.pos[i], grain_ref_[i])));
+      const Vec<D> moved = box.separation(s.pos[i], grain_ref_[i]);
+      dg.push(norm2(moved));
+      for (int a = 0; a < D; ++a) {
+        lo[a] = std::min(lo[a], moved[a]);
+        hi[a] = std::max(hi[a], moved[a]);
+      }
       Vec<D> rb = s.pos[i];
       rb[D - 1] -= zb_next;
       db = std::max(db, norm2(box.separation(rb, base_ref_[i])) * base_inv_slack2_[i]);
     }
   }
-  // In units of the skin: sum of the two largest displacements.
-  grain_drift_ = std::sqrt(dg.first) + std::sqrt(dg.second);
+  // Two bounds on how much closer any pair can have come; the smaller one counts.
+  double spread2 = 0;
+  for (int a = 0; a < D; ++a) spread2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+  grain_drift_ = std::min(std::sqrt(dg.first) + std::sqrt(dg.second), std::sqrt(spread2));
   max_disp2_base_ = db;
   if (first_bad < n || !std::isfinite(grain_drift_) || !std::isfinite(db)) report_bad_state();
   if (any_exit) remove_exited();

@@ -1,9 +1,9 @@
 #pragma once
 // The time-stepping engine: neighbours -> forces -> integration, for D = 2 or 3.
 // One step reads like the physics (see step()): half kick, drift with the container
-// enforced, move the base, refresh the neighbour lists when the two grains that moved
-// most have together moved a skin, forces at the new positions with the half-step
-// velocities, half kick.
+// enforced, move the base, refresh the neighbour lists when some pair may have come a
+// skin closer (bounded by the two largest displacements, and by the spread of all
+// displacements), forces at the new positions with the half-step velocities, half kick.
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -119,7 +119,7 @@ class Engine {
   std::vector<std::uint32_t> base_count_, base_nbr_;
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
-  double grain_drift_ = 0;     // sum of the two largest grain displacements since the build
+  double grain_drift_ = 0;     // bound on how much closer any pair has come since the build
   double max_disp2_base_ = 0;  // largest (base-frame displacement / slack)^2
   bool lists_valid_ = false;
   double max_overlap_ = 0;
