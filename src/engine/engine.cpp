@@ -433,7 +433,7 @@ void Engine<D>::rebuild_base_lists() {
 // Gravity, and while the bed settles (time < 0) the optional viscous drag that lets
 // soft springs (linear k = 100) settle without grains driving through each other.
 template <int D>
-Vec<D> Engine<D>::external_force(std::size_t i, double drag) const {
+[[gnu::always_inline]] inline Vec<D> Engine<D>::external_force(std::size_t i, double drag) const {
   Vec<D> f{};
   f[D - 1] = -p_.g / state_.inv_mass[i];
   if (drag > 0.0) f -= state_.vel[i] * (drag / state_.inv_mass[i]);
