@@ -12,6 +12,7 @@
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
 #include "io/xyz.hpp"
+#include "measure/outlet_tally.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/feed.hpp"
 #include "scenario/scenario.hpp"
@@ -99,6 +100,27 @@ TEST_P(Feed, InsertedGrainsNeverOverlapAndAFullRegionIsRefused) {
 
 // A fixed entry height, and the default: two large diameters above the layer's surface.
 INSTANTIATE_TEST_SUITE_P(EntryHeights, Feed, ::testing::Values("feed.z=9", ""));
+
+// The steady-state summary from hand-made outlets.csv rows: rows at or before the
+// window's start are the previous interval's and do not count.
+TEST(Separator, SummaryOfHandMadeOutletRows) {
+  const std::vector<std::vector<double>> rows = {
+      {10, 0, 50, 50}, {10, 1, 50, 50},   // before the window
+      {20, 0, 2, 6},   {20, 1, 30, 0},    // outlet 2 never delivers
+      {30, 0, 2, 10},  {30, 1, 36, 2}};
+  const SeparatorSummary s = summarise_outlets(rows, 3, 10, 30, 80, 20);
+  ASSERT_EQ(s.throughput.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.throughput[0], 20.0 / 20);
+  EXPECT_DOUBLE_EQ(s.throughput[1], 68.0 / 20);
+  EXPECT_DOUBLE_EQ(s.throughput[2], 0.0);
+  EXPECT_DOUBLE_EQ(s.large_share[0], 16.0 / 20);
+  EXPECT_DOUBLE_EQ(s.large_share[1], 2.0 / 68);
+  EXPECT_TRUE(std::isnan(s.large_share[2])) << "an empty outlet has no composition";
+  EXPECT_DOUBLE_EQ(s.recovery_of_large[0], 16.0 / 20);
+  EXPECT_DOUBLE_EQ(s.recovery_of_small[1], 66.0 / 80);
+  EXPECT_DOUBLE_EQ(s.recovery_large, 16.0 / 20);  // outlet 0 is the richest in large grains
+  EXPECT_DOUBLE_EQ(s.recovery_small, 66.0 / 80);  // outlet 1 the richest in small ones
+}
 
 // fed = out + held - initial for each species at every sample; the out columns are the
 // running sums of outlets.csv; the grains of the last snapshot are the held ones.

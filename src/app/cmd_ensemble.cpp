@@ -87,12 +87,16 @@ void average_runs(const std::vector<fs::path>& run_dirs, const fs::path& mean_di
 }
 
 void run_ensemble(const std::string& config_path, const std::vector<std::string>& sets, int runs, int jobs,
-                  const fs::path& dir, bool quiet) {
+                  const fs::path& dir, bool quiet, int threads_per_run) {
   if (runs < 1) throw InputError("--runs must be at least 1");
   if (jobs < 1) jobs = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
   const Config cfg = config_path.empty() ? parse_config_string("", sets) : parse_config_file(config_path, sets);
   fs::create_directories(dir);
-  const int threads = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::min(jobs, runs));
+  if (threads_per_run < 0) throw InputError(fmt::format("--threads = {} must be at least 1 (0: cores / jobs)", threads_per_run));
+  // Default: the cores shared out among the runs that go at once.
+  const int threads = threads_per_run > 0
+                          ? threads_per_run
+                          : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::min(jobs, runs));
   const std::string exe = self_executable().string();
   std::vector<fs::path> run_dirs;
   std::map<pid_t, int> running;

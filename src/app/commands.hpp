@@ -29,9 +29,10 @@ void render_run_strip(const std::filesystem::path& dir, const std::vector<double
 void plot_runs(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out);
 
 // `granseg ensemble`: `runs` runs with seeds seed, seed+1, ... in dir/run-NN (as
-// separate processes, `jobs` at a time), then their mean in dir/mean.
+// separate processes, `jobs` at a time, `threads_per_run` threads each; 0: the cores
+// shared out), then their mean in dir/mean.
 void run_ensemble(const std::string& config_path, const std::vector<std::string>& sets, int runs,
-                  int jobs, const std::filesystem::path& dir, bool quiet);
+                  int jobs, const std::filesystem::path& dir, bool quiet, int threads_per_run = 0);
 
 // Mean over runs of series.csv, profiles.csv and flow.csv, row by row (rows must
 // match: the same cycles and bins), with the standard error in *_se columns.

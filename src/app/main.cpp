@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   ensemble->add_option("--out", out, "ensemble directory (default runs/ensemble)");
   ensemble->add_option("--set", sets, "override a config key: KEY=VALUE");
   ensemble->add_flag("--quiet", quiet, "no messages");
+  ensemble->add_option("--threads", threads, "threads per run (default: cores / jobs)");
 
   std::string figure;
   bool quick = false;
@@ -168,7 +169,7 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
     } else if (*ensemble) {
-      run_ensemble(config, sets, runs, jobs, out.empty() ? fs::path("runs/ensemble") : fs::path(out), quiet);
+      run_ensemble(config, sets, runs, jobs, out.empty() ? fs::path("runs/ensemble") : fs::path(out), quiet, threads);
     }
   } catch (const InputError& e) {
     fmt::print(stderr, "granseg: {}\n", e.what());

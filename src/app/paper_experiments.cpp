@@ -196,21 +196,26 @@ PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
     e.figure = PaperFigure::separator;
     e.cycles = s.sep_cycles;
     // Rates per unit width as at the paper's width: 0.5, 1 and 2 grains per cycle over
-    // 180. The bed starts at 4 layers; the low right outlet drains it to its level.
+    // 180. The bed starts at the paper's 8 layers.
     const double w = s.width;
     const double per = w / 180.0;
     const bool tiny = scale == PaperScale::tiny;
     const std::vector<double> rates = tiny ? std::vector<double>{2, 4} : std::vector<double>{0.5 * per, per, 2 * per};
-    const std::vector<double> heights = tiny ? std::vector<double>{3, 5} : std::vector<double>{3, 5, 7};
+    // Large-outlet windows 3 high, from mid-bed to the top of the 8-layer bed (surface
+    // near z = 10). A first sweep from a 4-layer start with the small outlet at z 2 - 4.5
+    // drained the bed to 3 - 4 layers, too thin for the stratified flow, and both
+    // products came out at about the feed's composition (docs/separator.md); the small
+    // outlet is now 1.5 high, so that it holds the bed up.
+    const std::vector<double> heights = tiny ? std::vector<double>{3, 5} : std::vector<double>{5, 8, 11};
     const double feed_half = std::max(2.0, w / 36.0);  // feed over the middle 1/18 of the box
     for (double rate : rates)
       for (double h : heights) {
         auto sets = mixture(s, s.sep_cycles, 1.4, 20);
-        sets[1] = "grains.layers=" + num(tiny ? 3.0 : 4.0);
+        sets[1] = "grains.layers=" + num(tiny ? 3.0 : 8.0);
         sets = plus(sets, {fmt::format("feed.x=[{}, {}]", num(0.5 * w - feed_half), num(0.5 * w + feed_half)),
                            "feed.rate=" + num(rate), "outlets.0.wall=\"left\"",
                            fmt::format("outlets.0.z=[{}, {}]", num(h), num(h + 3.0)), "outlets.1.wall=\"right\"",
-                           "outlets.1.z=[2.0, 4.5]",
+                           "outlets.1.z=[2.0, 3.5]",
                            "output.snapshot_every=" + num(s.sep_cycles / 50.0)});
         e.variants.push_back({fmt::format("rate{}-z{}", num(rate), num(h)), sets, 1});
       }

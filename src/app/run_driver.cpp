@@ -221,6 +221,8 @@ class Driver {
     for (std::size_t k = 0; k < cfg_.outlets.size(); ++k) {
       info_.extra.emplace_back(fmt::format("outlet{}_throughput", k), sum.throughput[k]);
       info_.extra.emplace_back(fmt::format("outlet{}_large_share", k), sum.large_share[k]);
+      info_.extra.emplace_back(fmt::format("outlet{}_recovery_large", k), sum.recovery_of_large[k]);
+      info_.extra.emplace_back(fmt::format("outlet{}_recovery_small", k), sum.recovery_of_small[k]);
     }
     info_.extra.emplace_back("recovery_large", sum.recovery_large);
     info_.extra.emplace_back("recovery_small", sum.recovery_small);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace granseg {
 
@@ -37,18 +38,20 @@ SeparatorSummary summarise_outlets(const std::vector<std::vector<double>>& rows,
     n[k][0] += r[2];
     n[k][1] += r[3];
   }
-  std::size_t best_large = 0, best_small = 0;
+  // An outlet nothing left through has no composition (NaN, null in run.json).
+  std::size_t best_large = outlets, best_small = outlets;
   for (std::size_t k = 0; k < outlets; ++k) {
     const double all = n[k][0] + n[k][1];
     s.throughput.push_back(all / s.cycles);
-    s.large_share.push_back(all > 0 ? n[k][1] / all : 0.0);
-    if (s.large_share[k] > s.large_share[best_large]) best_large = k;
-    if (s.large_share[k] < s.large_share[best_small]) best_small = k;
+    s.large_share.push_back(all > 0 ? n[k][1] / all : std::nan(""));
+    s.recovery_of_large.push_back(fed_large > 0 ? n[k][1] / fed_large : std::nan(""));
+    s.recovery_of_small.push_back(fed_small > 0 ? n[k][0] / fed_small : std::nan(""));
+    if (all == 0) continue;
+    if (best_large == outlets || s.large_share[k] > s.large_share[best_large]) best_large = k;
+    if (best_small == outlets || s.large_share[k] < s.large_share[best_small]) best_small = k;
   }
-  if (outlets > 0) {
-    s.recovery_large = fed_large > 0 ? n[best_large][1] / fed_large : 0.0;
-    s.recovery_small = fed_small > 0 ? n[best_small][0] / fed_small : 0.0;
-  }
+  if (best_large < outlets) s.recovery_large = s.recovery_of_large[best_large];
+  if (best_small < outlets) s.recovery_small = s.recovery_of_small[best_small];
   return s;
 }
 

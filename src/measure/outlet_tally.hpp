@@ -2,6 +2,7 @@
 // Counts the grains that leave through each outlet, by species: per output interval
 // (outlets.csv) and in total (the mass balance and the steady-state summary).
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -34,12 +35,13 @@ struct OutletTally {
 };
 
 // The separator's steady state from outlets.csv rows (cycle, outlet, small, large)
-// over cycles >= from_cycle: per outlet the throughput (grains per cycle) and the
-// share of large grains; per species the recovery (share of what was fed meanwhile
-// that left by the outlet richest in that species).
+// over cycles >= from_cycle: per outlet the throughput (grains per cycle), the share of
+// large grains (NaN if nothing left there) and the recovery of each species through it
+// (grains of that species out of it / grains of it fed meanwhile); per species the
+// recovery through the outlet richest in that species (NaN if no outlet delivered).
 struct SeparatorSummary {
-  std::vector<double> throughput, large_share;
-  double recovery_large = 0, recovery_small = 0;
+  std::vector<double> throughput, large_share, recovery_of_large, recovery_of_small;
+  double recovery_large = NAN, recovery_small = NAN;
   double cycles = 0;
 };
 SeparatorSummary summarise_outlets(const std::vector<std::vector<double>>& rows, std::size_t outlets,
