@@ -148,6 +148,7 @@ TEST(Cli, BadConfigValues) {
   expect_bad_input(run({"system.dimension=4"}), {"system.dimension"}, out);
   expect_bad_input(run({"run.cycles=-1"}), {"run.cycles"}, out);
   expect_bad_input(run({"run.dt=0"}), {"run.dt"}, out);
+  expect_bad_input(run({"output.snapshot_every=0.5"}), {"output.snapshot_every", "whole"}, out);
   // more grains than fit under the default height
   expect_bad_input(run({"grains.layers=500"}), {"grains.layers"}, out);
   // a TOML syntax error in a config file names the file

@@ -140,7 +140,7 @@ TEST(Config, RoundTripOfEveryFieldChanged) {
   c.output.profile_bins = 12;
   c.output.flow_every = 3.5;
   c.output.flow_bin = 0.75;
-  c.output.snapshot_every = 4.5;
+  c.output.snapshot_every = 45.0;
   c.output.trajectory_fraction = 0.125;
   c.output.trajectory_every = 5.5;
   c.output.checkpoint_every = 6.5;

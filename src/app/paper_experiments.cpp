@@ -216,7 +216,7 @@ PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
                            "feed.rate=" + num(rate), "outlets.0.wall=\"left\"",
                            fmt::format("outlets.0.z=[{}, {}]", num(h), num(h + 3.0)), "outlets.1.wall=\"right\"",
                            "outlets.1.z=[2.0, 3.5]",
-                           "output.snapshot_every=" + num(s.sep_cycles / 50.0)});
+                           "output.snapshot_every=" + num(std::max(1.0, std::round(s.sep_cycles / 50.0)))});
         e.variants.push_back({fmt::format("rate{}-z{}", num(rate), num(h)), sets, 1});
       }
   } else {

@@ -578,8 +578,17 @@ void validate_outlets(const Config& c) {
   }
 }
 
+// Snapshot files are named by their whole cycle (snapshots/NNNNNNNN.xyz): a fractional
+// interval would write several snapshots under one name.
+void validate_output(const Config& c) {
+  const double e = c.output.snapshot_every;
+  if (e < c.run.cycles && std::abs(e - std::round(e)) > 1e-9)
+    fail("output.snapshot_every = {} must be a whole number of cycles (snapshot files are named by cycle)", e);
+}
+
 void validate(const Config& c) {
   validate_geometry(c);
+  validate_output(c);
   validate_size(c);  // first: an absurd size also trips the height check
   validate_base(c);
   validate_dt(c);
