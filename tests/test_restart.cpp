@@ -241,7 +241,9 @@ class Restart : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
+    const auto t0 = std::chrono::steady_clock::now();
     const Proc p = run(run_args(ref20(), 1));
+    ref_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(p.code, 0) << p.err;
     ASSERT_EQ(status_of(ref20()), "finished");
   }
@@ -255,9 +257,17 @@ class Restart : public ::testing::Test {
     const char* env = std::getenv("GRANSEG_TEST_SEED");
     return env ? static_cast<std::uint32_t>(std::strtoul(env, nullptr, 10)) : std::random_device{}();
   }
+  // A random wait before a signal, short against the one-go run (ref_ms_), so that a
+  // faster engine or machine cannot let the runs end before they are interrupted.
+  static std::chrono::milliseconds random_wait(std::mt19937& rng, double share) {
+    const int most = std::max(2, static_cast<int>(share * ref_ms_));
+    return std::chrono::milliseconds(std::uniform_int_distribution<int>(0, most)(rng));
+  }
   static TempDir* dir_;
+  static double ref_ms_;
 };
 TempDir* Restart::dir_ = nullptr;
+double Restart::ref_ms_ = 0;
 
 TEST_F(Restart, OneGoRunsAgreeOnAnyThreadCount) {
   // A short run on 2 and 3 threads against the same run on 1.
@@ -282,7 +292,7 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
   // 1. SIGINT during the first run: it checkpoints and says "stopped".
   pid_t pid = spawn(run_args(d, 1), tmp("chunks.out"), tmp("chunks.err"));
   ASSERT_TRUE(wait_for_file(ck, pid));
-  std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 100)(rng)));
+  std::this_thread::sleep_for(random_wait(rng, 0.25));
   ::kill(pid, SIGINT);
   int code = wait_code(pid);
   EXPECT_EQ(code, 0) << slurp(tmp("chunks.err"));
@@ -341,7 +351,7 @@ TEST_F(Restart, SigkillAtRandomMomentsThenResume) {
   for (int round = 0; round < 5; ++round) {
     const pid_t pid = spawn(args, tmp("killed.out"), tmp("killed.err"));
     ASSERT_TRUE(wait_for_file(ck, pid));
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 250)(rng)));
+    std::this_thread::sleep_for(random_wait(rng, 0.1));
     // run.json tells the truth while the run goes.
     const std::string st = status_of(d);
     if (st == "running") saw_running = true;
@@ -382,7 +392,7 @@ TEST_F(Restart, SeparatorKilledAndResumedEndsBitIdentical) {
   for (int round = 0; round < 4; ++round) {
     const pid_t pid = spawn(args, tmp("sep.out"), tmp("sep.err"));
     ASSERT_TRUE(wait_for_file(ck, pid));
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 250)(rng)));
+    std::this_thread::sleep_for(random_wait(rng, 0.1));
     if (::kill(pid, SIGKILL) == 0 && wait_code(pid) == 128 + SIGKILL) ++kills;
     args = resume_args(d, round % 2 + 1);
   }
