@@ -27,6 +27,7 @@
 #include "io/run_json.hpp"
 #include "io/vtp.hpp"
 #include "io/xyz.hpp"
+#include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace granseg;
@@ -35,24 +36,7 @@ namespace {
 
 constexpr const char* kPython = "/usr/bin/python3";
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "granseg-io-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(path_, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using granseg::testing::TempDir;
 
 std::vector<std::string> entries(const fs::path& dir) {
   std::vector<std::string> out;

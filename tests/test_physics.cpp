@@ -14,7 +14,6 @@
 #include <cstring>
 #include <numbers>
 #include <random>
-#include <tuple>
 #include <vector>
 
 #include "engine/engine.hpp"
@@ -669,24 +668,29 @@ TEST(PhysicsPaths, OptimisedEqualsReference3DCylinder) {
 // (out-of-range) pairs and are rebuilt at other steps, but the in-range pairs and
 // their order are the same, so whole trajectories are bitwise identical. (Spatial
 // sorting is off: its cell order depends on the cell size, hence on the skin.)
+// run_with_skin: the positions and list-rebuild counts after `steps` steps from step
+// `start`, with the given skin and spatial sorting off.
+template <int D>
+std::pair<std::vector<Vec<D>>, StepTimings> run_with_skin(const Config& c, double skin, std::int64_t start,
+                                                          std::int64_t steps) {
+  EngineParams<D> p = make_engine_params<D>(c);
+  p.skin = skin;
+  p.sort_every = 0;
+  State<D> s = make_initial_state<D>(c, p);
+  s.step = start;
+  s.time = static_cast<double>(s.step) * p.dt;
+  Engine<D> e(p, s);
+  e.advance(steps);
+  return {e.state().pos, e.timings()};
+}
+
 TEST(PhysicsPaths, TrajectoryIndependentOfSkin) {
   OneThread one;
   Config c = small_config(2);
   c.system.sides = Sides::periodic;
-  auto run = [&](double skin) {
-    EngineParams<2> p = make_engine_params<2>(c);
-    p.skin = skin;
-    p.sort_every = 0;
-    State<2> s = make_initial_state<2>(c, p);
-    s.step = -200;
-    s.time = static_cast<double>(s.step) * p.dt;
-    Engine<2> e(p, s);
-    e.advance(1200);
-    return std::make_pair(e.state().pos, e.timings().grain_rebuilds);
-  };
-  const auto [a, rebuild_a] = run(0.3);
-  const auto [b, rebuild_b] = run(1.5);
-  EXPECT_NE(rebuild_a, rebuild_b);
+  const auto [a, ta] = run_with_skin<2>(c, 0.3, -200, 1200);
+  const auto [b, tb] = run_with_skin<2>(c, 1.5, -200, 1200);
+  EXPECT_NE(ta.grain_rebuilds, tb.grain_rebuilds);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
 }
@@ -698,20 +702,9 @@ TEST(PhysicsPaths, CylinderTrajectoryIndependentOfSkin) {
   Config c = small_config(3);
   c.system.geometry = Geometry::cylinder;
   c.system.width = 14.0;
-  auto run = [&](double skin) {
-    EngineParams<3> p = make_engine_params<3>(c);
-    p.skin = skin;
-    p.sort_every = 0;
-    State<3> s = make_initial_state<3>(c, p);
-    s.step = -100;
-    s.time = static_cast<double>(s.step) * p.dt;
-    Engine<3> e(p, s);
-    e.advance(700);
-    return std::make_tuple(e.state().pos, e.timings().grain_rebuilds, e.timings().base_rebuilds);
-  };
-  const auto [a, grain_a, base_a] = run(0.3);
-  const auto [b, grain_b, base_b] = run(1.2);
-  EXPECT_NE(base_a, base_b);
+  const auto [a, ta] = run_with_skin<3>(c, 0.3, -100, 700);
+  const auto [b, tb] = run_with_skin<3>(c, 1.2, -100, 700);
+  EXPECT_NE(ta.base_rebuilds, tb.base_rebuilds);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
 }

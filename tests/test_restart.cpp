@@ -24,6 +24,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
+#include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace granseg;
@@ -37,30 +38,8 @@ struct Proc {
   std::string out, err;
 };
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "granseg-restart-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using granseg::testing::slurp;
+using granseg::testing::TempDir;
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
   const pid_t pid = ::fork();

@@ -28,38 +28,15 @@
 #include "io/xyz.hpp"
 #include "measure/segregation_metrics.hpp"
 #include "scenario/config_parse.hpp"
+#include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace granseg;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "granseg-sweep-XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using granseg::testing::slurp;
+using granseg::testing::TempDir;
 
 // ---- metrics on hand-made data ----
 

@@ -29,6 +29,15 @@ pid_t spawn_process(const std::vector<std::string>& args) {
   return pid;
 }
 
+void run_and_wait(const std::vector<std::string>& args, const std::string& what) {
+  int status = 0;
+  waitpid(spawn_process(args), &status, 0);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  // The plotting scripts exit 2 for bad input (a directory without runs): so does granseg.
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2) throw InputError(fmt::format("{} failed: bad input", what));
+  throw OutputError(fmt::format("{} failed", what));
+}
+
 namespace {
 
 // Columns that identify a row (the rest are averaged).
@@ -128,13 +137,6 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
 
 namespace {
 
-void run_script(const std::vector<std::string>& args, const fs::path& what) {
-  int status = 0;
-  waitpid(spawn_process(args), &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw InputError(fmt::format("plot: the plotting script failed for {}", what.string()));
-}
-
 // A sweep directory is drawn as its phase diagram (from summary.csv), not as a run.
 bool is_sweep_dir(const fs::path& d) { return fs::exists(d / "summary.csv") && fs::is_directory(d / "points"); }
 
@@ -149,13 +151,13 @@ void plot_runs(const std::vector<fs::path>& dirs, const fs::path& out) {
     std::vector<std::string> args{python, scripts + "sweep_plot.py", d.string()};
     // --out names one PNG: it goes to the sweep only when the sweep is all there is.
     if (!out.empty() && dirs.size() == 1) { args.push_back("--out"); args.push_back(out.string()); }
-    run_script(args, d);
+    run_and_wait(args, fmt::format("plot: the plotting script for {}", d.string()));
   }
   if (runs.empty()) return;
   std::vector<std::string> args{python, scripts + "granseg_plot.py"};
   if (!out.empty()) { args.push_back("--out"); args.push_back(out.string()); }
   for (const auto& d : runs) args.push_back(d.string());
-  run_script(args, runs.front());
+  run_and_wait(args, fmt::format("plot: the plotting script for {}", runs.front().string()));
 }
 
 }  // namespace granseg

@@ -112,12 +112,6 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure) {
   }
 }
 
-// Runs a helper program (the plotting scripts) and waits for it.
-void run_helper(const std::vector<std::string>& args, const std::string& what) {
-  int status = 0;
-  waitpid(spawn_process(args), &status, 0);
-  if (wait_code(status) != 0) throw OutputError(fmt::format("paper: {} failed ({})", what, command_line(args)));
-}
 
 fs::path paper_script() { return fs::path(GRANSEG_SOURCE_DIR) / "scripts" / "paper_figures.py"; }
 
@@ -345,7 +339,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
       std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), sub, "--out", png.string(),
                                     "--title", title};
       for (const auto& d : data_dirs) args.push_back(d.string());
-      run_helper(args, "the figure script");
+      run_and_wait(args, fmt::format("paper: the figure script ({})", command_line(args)));
     };
     switch (e.figure) {
       case PaperFigure::strip:

@@ -1,5 +1,4 @@
 #include <fmt/format.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -98,6 +97,13 @@ RenderScene3D scene3d_of(const Config& cfg, const fs::path& snapshot, double cyc
 
 Config run_config(const fs::path& dir) { return parse_config_file((dir / "config.toml").string()); }
 
+// One vertical scale for several 2D frames (a strip, a movie), so that they line up.
+void share_vertical_scale(std::vector<RenderScene2D>& scenes) {
+  double zmax = 0;
+  for (const auto& sc : scenes) zmax = std::max(zmax, sc.z_max);
+  for (auto& sc : scenes) sc.z_max = zmax;
+}
+
 }  // namespace
 
 fs::path render_run(const fs::path& dir, std::optional<double> cycle, const fs::path& out) {
@@ -121,13 +127,11 @@ void render_run_strip(const fs::path& dir, const std::vector<double>& cycles, co
                                  dir.string()));
   const auto snaps = list_snapshots(dir);
   std::vector<RenderScene2D> scenes;
-  double zmax = 0;
   for (double c : cycles) {
     const fs::path snap = pick(snaps, c);
     scenes.push_back(scene_of(cfg, snap, static_cast<double>(std::stoll(snap.stem().string()))));
-    zmax = std::max(zmax, scenes.back().z_max);
   }
-  for (auto& s : scenes) s.z_max = zmax;  // one vertical scale for the whole strip
+  share_vertical_scale(scenes);
   if (out.has_parent_path()) fs::create_directories(out.parent_path());
   render_png_2d_strip(scenes, out);
 }
@@ -155,28 +159,21 @@ fs::path render_movie(const fs::path& dir, const fs::path& out, double fps) {
   if (cfg.system.dimension == 3) {
     for (const auto& [c, snap] : snaps) render_png_3d(scene3d_of(cfg, snap, static_cast<double>(c)), frames / fmt::format("{:06}.png", k++));
   } else {
-    // One vertical scale for every frame, so that the picture does not jump.
     std::vector<RenderScene2D> scenes;
-    double zmax = 0;
-    for (const auto& [c, snap] : snaps) {
-      scenes.push_back(scene_of(cfg, snap, static_cast<double>(c)));
-      zmax = std::max(zmax, scenes.back().z_max);
-    }
-    for (auto& sc : scenes) {
-      sc.z_max = zmax;
-      render_png_2d(sc, frames / fmt::format("{:06}.png", k++));
-    }
+    for (const auto& [c, snap] : snaps) scenes.push_back(scene_of(cfg, snap, static_cast<double>(c)));
+    share_vertical_scale(scenes);
+    for (const auto& sc : scenes) render_png_2d(sc, frames / fmt::format("{:06}.png", k++));
   }
   const fs::path tmp = mp4.parent_path() / fmt::format(".{}.tmp-{}.mp4", mp4.filename().string(), ::getpid());
   const std::vector<std::string> args{"/usr/bin/ffmpeg", "-loglevel", "error", "-y", "-framerate", fmt::format("{}", fps),
                                       "-i", (frames / "%06d.png").string(), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
                                       "-c:v", "libx264", "-pix_fmt", "yuv420p", tmp.string()};
-  int status = 0;
-  waitpid(spawn_process(args), &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+  try {
+    run_and_wait(args, fmt::format("render: ffmpeg encoding {} frames into {}", k, mp4.string()));
+  } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);
-    throw OutputError(fmt::format("render: ffmpeg failed to encode {} frames into {}", k, mp4.string()));
+    throw;
   }
   fs::rename(tmp, mp4);
   return mp4;

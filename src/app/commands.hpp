@@ -44,6 +44,10 @@ std::filesystem::path self_executable();
 // Starts a child process (argv[0] must be a path); OutputError if it cannot start.
 pid_t spawn_process(const std::vector<std::string>& args);
 
+// Runs a helper program (the plotting scripts, ffmpeg) to its end: InputError if it
+// exits 2 (bad input), OutputError for any other failure.
+void run_and_wait(const std::vector<std::string>& args, const std::string& what);
+
 }  // namespace granseg
 
 namespace granseg {

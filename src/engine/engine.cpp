@@ -64,19 +64,6 @@ struct RadialMap {
   double ds(double s_grain, double s_base) const { return s_grain - s_base; }
 };
 
-// The two largest squared displacements since the last list build: a pair's distance
-// can have shrunk by at most the sum of its grains' displacements, so the lists stay
-// complete while the two largest add up to less than the skin.
-struct Top2 {
-  double first = 0, second = 0;
-  void push(double v) {
-    if (v > first) { second = first; first = v; }
-    else if (v > second) second = v;
-  }
-  void merge(const Top2& o) { push(o.first); push(o.second); }
-};
-#pragma omp declare reduction(top2 : Top2 : omp_out.merge(omp_in)) initializer(omp_priv = Top2{})
-
 struct ForceTotals {
   double max_overlap = 0;
 };
@@ -213,7 +200,7 @@ void Engine<D>::drift() {
   const bool have_refs = lists_valid_;
   const double ztop = p_.container.hi[D - 1];
   const double zfloor = p_.container.lo[D - 1];
-  Top2 dg;
+  double dg = 0;  // largest squared displacement
   // The bounding box of the displacements: the distance between any two grains has
   // changed by at most its diagonal, however far the bed has moved as a whole (the
   // base throws it up and catches it every cycle).
@@ -224,7 +211,7 @@ void Engine<D>::drift() {
   const auto& box = p_.container;
   const bool openings = !box.openings.empty();
   if (openings) exit_of_.assign(s.size(), -1);
-#pragma omp parallel for schedule(static) reduction(top2 : dg) reduction(max : db, any_exit, hi[:3]) \
+#pragma omp parallel for schedule(static) reduction(max : dg, db, any_exit, hi[:3]) \
     reduction(min : first_bad, lo[:3])
   for (std::int64_t i = 0; i < n; ++i) {
     s.pos[i] += s.vel[i] * dt;
@@ -239,7 +226,7 @@ void Engine<D>::drift() {
     if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
     if (have_refs) {
       const Vec<D> moved = box.separation(s.pos[i], grain_ref_[i]);
-      dg.push(norm2(moved));
+      dg = std::max(dg, norm2(moved));
       for (int a = 0; a < D; ++a) {
         lo[a] = std::min(lo[a], moved[a]);
         hi[a] = std::max(hi[a], moved[a]);
@@ -249,10 +236,11 @@ void Engine<D>::drift() {
       db = std::max(db, norm2(box.separation(rb, base_ref_[i])) * base_inv_slack2_[i]);
     }
   }
-  // Two bounds on how much closer any pair can have come; the smaller one counts.
+  // Two bounds on how much closer any pair can have come (twice the largest displacement,
+  // and the diagonal of the displacements' box); the smaller one counts.
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
-  grain_drift_ = std::min(std::sqrt(dg.first) + std::sqrt(dg.second), std::sqrt(spread2));
+  grain_drift_ = std::min(2.0 * std::sqrt(dg), std::sqrt(spread2));
   max_disp2_base_ = db;
   if (first_bad < n || !std::isfinite(grain_drift_) || !std::isfinite(db)) report_bad_state();
   if (any_exit) remove_exited();

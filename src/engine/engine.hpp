@@ -2,7 +2,7 @@
 // The time-stepping engine: neighbours -> forces -> integration, for D = 2 or 3.
 // One step reads like the physics (see step()): half kick, drift with the container
 // enforced, move the base, refresh the neighbour lists when some pair may have come a
-// skin closer (bounded by the two largest displacements, and by the spread of all
+// skin closer (bounded by twice the largest displacement, and by the spread of all
 // displacements), forces at the new positions with the half-step velocities, half kick.
 #include <chrono>
 #include <cstdint>
