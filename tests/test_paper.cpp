@@ -154,6 +154,55 @@ TEST_P(PaperTiny, RunsMeasuresAndDraws) {
   fs::remove_all(out);
 }
 
+// Repeating the command carries an experiment on: finished runs are reused untouched,
+// a stopped one is resumed from its checkpoint (not restarted), a stale one (another
+// config) is run again and, the seeds being the same, gives the same files.
+TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
+  const fs::path out = fs::temp_directory_path() / "granseg-paper-test-repeat";
+  fs::remove_all(out);
+  ASSERT_NO_THROW(run_paper("fig2", true, out, 2));
+  const fs::path r1 = out / "ensemble" / "run-01", r2 = out / "ensemble" / "run-02";
+  const std::string series1 = slurp(r1 / "series.csv"), json1 = slurp(r1 / "run.json");
+  const std::string series2 = slurp(r2 / "series.csv"), mean = slurp(out / "ensemble" / "mean" / "series.csv");
+  ASSERT_FALSE(series2.empty());
+  // times.csv: one row per run.
+  const std::string times = slurp(out / "times.csv");
+  EXPECT_NE(times.find("ensemble/run-01,"), std::string::npos) << times;
+  EXPECT_NE(times.find("ensemble/run-02,"), std::string::npos) << times;
+
+  // run-01 finished: reused. run-02 "stopped" with its checkpoint: resumed in place
+  // (the marker file survives). A stray directory is removed.
+  {
+    std::string j = slurp(r2 / "run.json");
+    const auto at = j.find("\"finished\"");
+    ASSERT_NE(at, std::string::npos);
+    j.replace(at, 10, "\"stopped\"");
+    std::ofstream(r2 / "run.json") << j;
+    std::ofstream(r2 / "marker") << "kept";
+    fs::create_directories(out / "ensemble" / "run-07");
+  }
+  ASSERT_NO_THROW(run_paper("fig2", true, out, 2));
+  EXPECT_EQ(slurp(r1 / "run.json"), json1) << "a finished run is not run again";
+  EXPECT_EQ(slurp(r1 / "series.csv"), series1);
+  EXPECT_TRUE(fs::exists(r2 / "marker")) << "a stopped run is resumed, not restarted";
+  EXPECT_NE(slurp(r2 / "run.json").find("\"finished\""), std::string::npos);
+  EXPECT_EQ(slurp(r2 / "series.csv"), series2);
+  EXPECT_FALSE(fs::exists(out / "ensemble" / "run-07"));
+  EXPECT_EQ(slurp(out / "ensemble" / "mean" / "series.csv"), mean);
+  EXPECT_NE(slurp(out / "README.md").find("1 runs finished, 1 resumed"), std::string::npos)
+      << slurp(out / "README.md");
+
+  // A run whose config is not this experiment's is stale: run afresh, same bits.
+  {
+    std::ofstream(r2 / "config.toml", std::ios::app) << "# edited\n";
+  }
+  ASSERT_NO_THROW(run_paper("fig2", true, out, 2));
+  EXPECT_FALSE(fs::exists(r2 / "marker")) << "a stale run is removed and run again";
+  EXPECT_EQ(slurp(r2 / "series.csv"), series2);
+  EXPECT_EQ(slurp(r1 / "run.json"), json1);
+  fs::remove_all(out);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllFigures, PaperTiny, ::testing::ValuesIn(paper_experiment_names()),
                          [](const auto& tp) { return tp.param; });
 

@@ -13,12 +13,15 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <sstream>
+#include <tuple>
 
 #include "app/commands.hpp"
 #include "app/paper_experiments.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
+#include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
 
 namespace granseg {
@@ -81,19 +84,75 @@ struct Task {
   std::uint64_t seed = 1;
   std::vector<std::string> args;  // argv, args[0] the executable
   double wall = 0;
-  double cpu = 0;  // user + system time of the run's process
+  double cpu = 0;  // user + system time of the run's process(es), over every invocation
   int code = -1;   // exit code; -1 not run
+  bool reused = false;  // finished by an earlier invocation: not run again
 };
 
-// Runs every task, `jobs` at a time, as separate granseg processes.
-void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure) {
+// What an earlier invocation left in a run directory. A run is reused or resumed only
+// if its config.toml is exactly the one this invocation would write (same experiment,
+// scale and seed); anything else is stale and is run afresh.
+enum class Prior { none, finished, resumable };
+
+Prior prior_state(const fs::path& dir, const Config& expected) {
+  std::string toml;
+  try {
+    toml = read_file(dir / "config.toml");
+  } catch (const InputError&) {
+    return Prior::none;
+  }
+  if (toml != to_toml(expected)) return Prior::none;
+  const std::string status = read_run_status(dir / "run.json");
+  if (status == "finished") return Prior::finished;
+  // "running" (killed) or "stopped" (signal): its last checkpoint carries on exactly.
+  std::error_code ec;
+  if ((status == "running" || status == "stopped") && fs::is_regular_file(dir / "checkpoint" / "state.bin", ec))
+    return Prior::resumable;
+  return Prior::none;
+}
+
+// OUT/times.csv: wall and CPU seconds spent on each run, summed over the invocations
+// that worked on it (a run resumed in a later session keeps its earlier time).
+using RunTimes = std::map<std::string, std::pair<double, double>>;
+
+RunTimes read_times(const fs::path& file) {
+  RunTimes t;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return t;
+  std::istringstream in(read_file(file));
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    const auto a = line.find(','), b = line.rfind(',');
+    if (a == std::string::npos || a == b) continue;
+    try {
+      t[line.substr(0, a)] = {std::stod(line.substr(a + 1, b - a - 1)), std::stod(line.substr(b + 1))};
+    } catch (const std::exception&) {
+    }
+  }
+  return t;
+}
+
+void write_times(const fs::path& file, const RunTimes& t) {
+  std::string text = "run,wall_s,cpu_s\n";
+  for (const auto& [run, wc] : t) text += fmt::format("{},{:.3f},{:.3f}\n", run, wc.first, wc.second);
+  write_file_atomic(file, text);
+}
+
+// Runs every task not already finished, `jobs` at a time, as separate granseg
+// processes; each one's wall and CPU time is added to `times` (saved after each).
+void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, const fs::path& out,
+              RunTimes& times) {
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
   std::size_t next = 0, done = 0;
+  const std::size_t todo = static_cast<std::size_t>(
+      std::count_if(tasks.begin(), tasks.end(), [](const Task& t) { return !t.reused; }));
   while (next < tasks.size() || !running.empty()) {
     while (next < tasks.size() && static_cast<int>(running.size()) < jobs) {
-      running[spawn_process(tasks[next].args)] = {next, Clock::now()};
+      if (!tasks[next].reused) running[spawn_process(tasks[next].args)] = {next, Clock::now()};
       ++next;
     }
+    if (running.empty()) break;
     int status = 0;
     rusage ru{};
     const pid_t pid = wait4(-1, &status, 0, &ru);
@@ -107,8 +166,14 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure) {
     t.code = wait_code(status);
     running.erase(it);
     ++done;
-    fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, done, tasks.size(),
-               t.dir.string(), t.code == 0 ? "finished" : fmt::format("FAILED (exit {})", t.code), t.wall, t.cpu);
+    fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, done, todo, t.dir.string(),
+               t.code == 0 ? "finished" : fmt::format("FAILED (exit {})", t.code), t.wall, t.cpu);
+    auto& [wall, cpu] = times[fs::relative(t.dir, out).generic_string()];
+    wall += t.wall;
+    cpu += t.cpu;
+    t.wall = wall;
+    t.cpu = cpu;
+    write_times(out / "times.csv", times);
   }
 }
 
@@ -282,25 +347,61 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   const int concurrent = std::min<int>(jobs, static_cast<int>(tasks.size()));
   const int threads = std::max(1, cores / std::max(1, concurrent));
   const std::string exe = granseg_executable().string();
-  for (auto& t : tasks) {
-    t.args = {exe, "run"};
-    for (const auto& s : e.variants[t.variant].sets) {
-      t.args.push_back("--set");
-      t.args.push_back(s);
-    }
-    t.args.insert(t.args.end(), {"--out", t.dir.string(), "--seed", std::to_string(t.seed), "--threads",
-                                 std::to_string(threads), "--quiet"});
-  }
-
-  // A new experiment replaces the previous one's runs: stale snapshots or means from a
-  // longer run would otherwise mix into this one's figures.
+  // An earlier invocation's runs are kept where they are this experiment's: finished
+  // ones are reused, interrupted ones resumed from their checkpoint (so a long
+  // experiment can be carried over several sessions by repeating its command). Any
+  // other content of the variant directories (stale runs, means) is removed: it would
+  // mix into this experiment's figures.
   fs::create_directories(out / "figures");
-  for (const auto& v : e.variants) fs::remove_all(out / v.name);
-  fmt::print(stderr, "paper {} ({}): {} runs, {} at a time, {} thread(s) each, into {}\n", figure,
-             scale_name(scale), tasks.size(), concurrent, threads, out.string());
+  RunTimes times = read_times(out / "times.csv");
+  std::map<fs::path, bool> keep;  // run directories left in place
+  std::size_t reused = 0, resumed = 0;
+  for (auto& t : tasks) {
+    Config expected = configs[t.variant];
+    expected.run.seed = t.seed;
+    const Prior prior = prior_state(t.dir, expected);
+    const std::string key = fs::relative(t.dir, out).generic_string();
+    if (prior == Prior::finished) {
+      t.reused = true;
+      t.code = 0;
+      ++reused;
+    } else if (prior == Prior::resumable) {
+      t.args = {exe, "resume", t.dir.string(), "--threads", std::to_string(threads), "--quiet"};
+      ++resumed;
+    } else {
+      t.args = {exe, "run"};
+      for (const auto& s : e.variants[t.variant].sets) {
+        t.args.push_back("--set");
+        t.args.push_back(s);
+      }
+      t.args.insert(t.args.end(), {"--out", t.dir.string(), "--seed", std::to_string(t.seed), "--threads",
+                                   std::to_string(threads), "--quiet"});
+      times.erase(key);
+    }
+    if (prior != Prior::none) {
+      keep[t.dir] = true;
+      if (const auto it = times.find(key); it != times.end()) std::tie(t.wall, t.cpu) = it->second;
+    }
+  }
+  for (const auto& v : e.variants) {
+    const fs::path vd = out / v.name;
+    std::error_code ec;
+    if (keep.count(vd) || !fs::is_directory(vd, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(vd))
+      if (!keep.count(entry.path())) fs::remove_all(entry.path());
+  }
+  for (auto it = times.begin(); it != times.end();)  // rows of runs no longer in the experiment
+    it = std::any_of(tasks.begin(), tasks.end(),
+                     [&](const Task& t) { return fs::relative(t.dir, out).generic_string() == it->first; })
+             ? std::next(it)
+             : times.erase(it);
+  write_times(out / "times.csv", times);
+  fmt::print(stderr, "paper {} ({}): {} runs ({} finished already, {} to resume), {} at a time, {} thread(s) each, "
+             "into {}\n",
+             figure, scale_name(scale), tasks.size(), reused, resumed, concurrent, threads, out.string());
 
   const auto t0 = Clock::now();
-  run_pool(tasks, jobs, figure);
+  run_pool(tasks, jobs, figure, out, times);
   const double run_wall = seconds_since(t0);
 
   std::vector<VariantResult> results(e.variants.size());
@@ -420,9 +521,14 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
                     out.string(), scale == PaperScale::tiny ? " with GRANSEG_PAPER_SCALE=tiny" : "");
   md += fmt::format("- scale: {}; width {}, {} cycles per run\n", scale_name(scale), e.width, e.cycles);
   md += fmt::format("- runs: {} ({} at a time, {} thread(s) each, {} cores)\n", tasks.size(), concurrent, threads, cores);
+  if (reused + resumed > 0)
+    md += fmt::format("- carried over from earlier invocations of this command: {} runs finished, {} resumed from "
+                      "their checkpoints; per-run times (times.csv) sum every invocation, the wall time below is "
+                      "this one's\n",
+                      reused, resumed);
   double cpu = 0;
   for (const auto& t : tasks) cpu += t.cpu;
-  md += fmt::format("- wall time: {:.0f} s in all ({:.0f} s simulating, {:.0f} s drawing); CPU time of the runs "
+  md += fmt::format("- wall time: {:.0f} s in all ({:.0f} s simulating, {:.0f} s drawing); CPU time of the runs (every invocation) "
                     "{:.0f} s\n",
                     total_wall, run_wall, fig_wall, cpu);
   md += fmt::format("- figure kind: {}\n\n", figure_kind(e.figure));

@@ -33,6 +33,7 @@
 
 #include "app/commands.hpp"
 #include "io/atomic_file.hpp"
+#include "io/run_json.hpp"
 #include "io/errors.hpp"
 #include "measure/segregation_metrics.hpp"
 #include "scenario/config_parse.hpp"
@@ -156,19 +157,6 @@ std::string csv_field(std::string text) {
   return out + "\"";
 }
 
-std::string run_status(const fs::path& run_json) {
-  std::error_code ec;
-  if (!fs::is_regular_file(run_json, ec)) return "";
-  std::string text;
-  try { text = read_file(run_json); } catch (const InputError&) { return ""; }
-  const auto key = text.find("\"status\"");
-  if (key == std::string::npos) return "";
-  const auto open = text.find('"', text.find(':', key));
-  if (open == std::string::npos) return "";
-  const auto close = text.find('"', open + 1);
-  return close == std::string::npos ? "" : text.substr(open + 1, close - open - 1);
-}
-
 class Sweep {
  public:
   Sweep(std::string file, fs::path out) : file_(std::move(file)), out_(std::move(out)) {}
@@ -288,7 +276,7 @@ class Sweep {
     const auto key = std::make_pair(p, k);
     if (const auto it = measured_.find(key); it != measured_.end()) return it->second;
     const fs::path rd = run_dir(p, k);
-    if (run_status(rd / "run.json") != "finished") return std::nullopt;
+    if (read_run_status(rd / "run.json") != "finished") return std::nullopt;
     Config c = points_[p].cfg;
     c.run.seed = seed(p, k);
     try {

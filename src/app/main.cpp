@@ -9,6 +9,7 @@
 
 #include "app/bench.hpp"
 #include "app/commands.hpp"
+#include "io/run_json.hpp"
 #include "app/run_driver.hpp"
 #include "io/errors.hpp"
 #include "scenario/config_parse.hpp"
@@ -20,12 +21,8 @@ namespace {
 
 // The status a run left in its run.json ("finished", "stopped", ...).
 std::string run_status(const fs::path& dir) {
-  std::ifstream in(dir / "run.json");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto at = text.find("\"status\": \"");
-  if (at == std::string::npos) return "unknown";
-  const auto from = at + 11;
-  return text.substr(from, text.find('"', from) - from);
+  const std::string s = read_run_status(dir / "run.json");
+  return s.empty() ? "unknown" : s;
 }
 
 Config load(const std::string& path, const std::vector<std::string>& sets) {

@@ -131,4 +131,23 @@ std::string iso_time_now() {
   return std::string(buf, n);
 }
 
+std::string read_run_status(const std::filesystem::path& run_json) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(run_json, ec)) return "";
+  std::string text;
+  try {
+    text = read_file(run_json);
+  } catch (const std::exception&) {
+    return "";
+  }
+  const auto key = text.find("\"status\"");
+  if (key == std::string::npos) return "";
+  const auto colon = text.find(':', key);
+  if (colon == std::string::npos) return "";
+  const auto open = text.find('"', colon);
+  if (open == std::string::npos) return "";
+  const auto close = text.find('"', open + 1);
+  return close == std::string::npos ? "" : text.substr(open + 1, close - open - 1);
+}
+
 }  // namespace granseg

@@ -27,6 +27,10 @@ std::string format_run_json(const RunInfo& info);
 // Writes it with write_file_atomic (OutputError on failure).
 void write_run_json(const std::filesystem::path& file, const RunInfo& info);
 
+// The status a run.json records ("running", "finished", ...); empty when the file is
+// missing, unreadable or has none.
+std::string read_run_status(const std::filesystem::path& run_json);
+
 // The current time in UTC, e.g. 2024-05-01T12:34:56Z.
 std::string iso_time_now();
 
