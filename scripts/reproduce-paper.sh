@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Runs the paper's experiments one after another, each into runs/paper-FIG:
+#
+#   scripts/reproduce-paper.sh [--quick] [--jobs J] [FIG ...]    (default: every figure)
+#
+# Safe to stop at any moment and to run again: `granseg paper` reuses finished runs and
+# resumes interrupted ones from their checkpoints, so the full set (about 20 hours on a
+# 2-core machine) can be carried over several sittings. It runs from a copy of the
+# binary, so rebuilding build/granseg meanwhile does not break the runs in flight.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=()
+jobs=()
+figs=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --quick) quick=(--quick); shift ;;
+    --jobs) jobs=(--jobs "$2"); shift 2 ;;
+    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    *) figs+=("$1"); shift ;;
+  esac
+done
+[[ ${#figs[@]} -gt 0 ]] || figs=(fig1 fig2 flow laws fig4 separator fig3 fig5)
+
+[[ -x build/granseg ]] || bash scripts/build.sh
+mkdir -p runs/.bin
+bin="runs/.bin/granseg-$(sha1sum build/granseg | cut -c1-12)"
+[[ -x "$bin" ]] || { cp build/granseg "$bin.tmp" && mv "$bin.tmp" "$bin"; }
+
+status=0
+for fig in "${figs[@]}"; do
+  suffix=""
+  [[ ${#quick[@]} -gt 0 ]] && suffix="-quick"
+  out="runs/paper-$fig$suffix"
+  echo "== $(date -u +%FT%TZ) granseg paper $fig ${quick[*]} -> $out"
+  if ! "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out"; then
+    echo "== granseg paper $fig failed (see $out/README.md); going on with the rest" >&2
+    status=1
+  fi
+done
+exit $status
