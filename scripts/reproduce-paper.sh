@@ -6,7 +6,8 @@
 # Safe to stop at any moment and to run again: `granseg paper` reuses finished runs and
 # resumes interrupted ones from their checkpoints, so the full set (about 20 hours on a
 # 2-core machine) can be carried over several sittings. It runs from a copy of the
-# binary, so rebuilding build/granseg meanwhile does not break the runs in flight.
+# binary (build/granseg, or $GRANSEG when set), so rebuilding build/granseg meanwhile
+# does not break the runs in flight.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,10 +24,12 @@ while [[ $# -gt 0 ]]; do
 done
 [[ ${#figs[@]} -gt 0 ]] || figs=(fig1 fig2 flow laws fig4 separator fig3 fig5)
 
-[[ -x build/granseg ]] || bash scripts/build.sh
+src="${GRANSEG:-build/granseg}"
+[[ -n "${GRANSEG:-}" || -x "$src" ]] || bash scripts/build.sh
+[[ -x "$src" ]] || { echo "reproduce-paper: $src is not an executable" >&2; exit 2; }
 mkdir -p runs/.bin
-bin="runs/.bin/granseg-$(sha1sum build/granseg | cut -c1-12)"
-[[ -x "$bin" ]] || { cp build/granseg "$bin.tmp" && mv "$bin.tmp" "$bin"; }
+bin="runs/.bin/granseg-$(sha1sum "$src" | cut -c1-12)"
+[[ -x "$bin" ]] || { cp "$src" "$bin.tmp" && mv "$bin.tmp" "$bin"; }
 
 status=0
 for fig in "${figs[@]}"; do
