@@ -152,14 +152,13 @@ void Engine<D>::compute_forces() {
   rebuild_grain_lists();
   rebuild_base_lists();
   lists_valid_ = true;
-  forces();
+  forces<false>();
 }
 
 template <int D>
 void Engine<D>::step() {
   auto t0 = Clock::now();
-  kick();
-  drift();
+  kick_and_drift();
   ++state_.step;
   state_.time = static_cast<double>(state_.step) * p_.dt;
   timings_.integrate += seconds_since(t0);
@@ -169,31 +168,19 @@ void Engine<D>::step() {
   maybe_rebuild();
   timings_.neighbours += seconds_since(t0);
 
+  // The closing half kick is done grain by grain as each force is complete (so it
+  // counts with the forces).
   t0 = Clock::now();
-  forces();
+  forces<true>();
   timings_.forces += seconds_since(t0);
-
-  t0 = Clock::now();
-  kick();
-  timings_.integrate += seconds_since(t0);
   ++timings_.steps;
 }
 
+// The opening half kick and the drift, grain by grain in one pass.
 template <int D>
-void Engine<D>::kick() {
+void Engine<D>::kick_and_drift() {
+  auto& s = state_;
   const double h = 0.5 * p_.dt;
-  auto& s = state_;
-  const std::int64_t n = static_cast<std::int64_t>(s.size());
-#pragma omp parallel for schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
-    s.vel[i] += s.force[i] * (h * s.inv_mass[i]);
-    s.spin[i] += s.torque[i] * (h * s.inv_inertia[i]);
-  }
-}
-
-template <int D>
-void Engine<D>::drift() {
-  auto& s = state_;
   const double dt = p_.dt;
   const double zb_next = p_.base.offset(static_cast<double>(s.step + 1) * dt);
   const std::int64_t n = static_cast<std::int64_t>(s.size());
@@ -214,6 +201,8 @@ void Engine<D>::drift() {
 #pragma omp parallel for schedule(static) reduction(max : dg, db, any_exit, hi[:3]) \
     reduction(min : first_bad, lo[:3])
   for (std::int64_t i = 0; i < n; ++i) {
+    s.vel[i] += s.force[i] * (h * s.inv_mass[i]);
+    s.spin[i] += s.torque[i] * (h * s.inv_inertia[i]);
     s.pos[i] += s.vel[i] * dt;
     const int gone = box.enforce(s.pos[i], s.vel[i]);
     if (gone >= 0) {
@@ -434,6 +423,7 @@ double Engine<D>::settle_drag_now() const {
 }
 
 template <int D>
+template <bool Kick>
 void Engine<D>::forces() {
   auto& s = state_;
   const std::int64_t n = static_cast<std::int64_t>(s.size());
@@ -444,6 +434,7 @@ void Engine<D>::forces() {
   const auto& damp = p_.damping;
   const auto& base = p_.base;
   const double drag = settle_drag_now();
+  const double h = 0.5 * p_.dt;
   const auto gcap = static_cast<std::size_t>(grain_cap_);
   const auto bcap = static_cast<std::size_t>(base_cap_);
   double overlap = 0;
@@ -509,6 +500,12 @@ void Engine<D>::forces() {
         }
         s.force[i] = f;
         s.torque[i] = tq;
+        // Pass 1 is over (the loop's barrier) and pass 2 reads only grain i's own
+        // velocity: the kick can be done in place.
+        if constexpr (Kick) {
+          s.vel[i] += f * (h * s.inv_mass[i]);
+          s.spin[i] += tq * (h * s.inv_inertia[i]);
+        }
       }
     }
   };

@@ -1,6 +1,6 @@
 #pragma once
 // The time-stepping engine: neighbours -> forces -> integration, for D = 2 or 3.
-// One step reads like the physics (see step()): half kick, drift with the container
+// One step reads like the physics (see step()): half kick and drift with the container
 // enforced, move the base, refresh the neighbour lists when some pair may have come a
 // skin closer (bounded by twice the largest displacement, and by the spread of all
 // displacements), forces at the new positions with the half-step velocities, half kick.
@@ -87,12 +87,14 @@ class Engine {
   void compute_forces_reference();
 
  private:
-  void kick();
-  void drift();
+  void kick_and_drift();
   void maybe_rebuild();
   void rebuild_grain_lists();
   void rebuild_base_lists();
   void spatial_sort();
+  // The forces of the current state; with Kick, each grain's closing half kick too
+  // (one pass over the grains fewer).
+  template <bool Kick>
   void forces();
   Vec<D> external_force(std::size_t i, double drag) const;
   double settle_drag_now() const;
