@@ -3,6 +3,9 @@
 # side by side in one go, with the anchor input in ../shared/anchors/lammps.
 #   bench/compare-lammps.sh [STEPS] [THREADS...]
 # Prints each figure (ns per particle-step over the timed segment) and the ratio.
+# One-core runs of both codes are pinned to the same CPU (the last one, or
+# GRANSEG_BENCH_CPU): on this project's 2-core VMs the two CPUs at times ran the same
+# benchmark up to 35% apart, so an unpinned ratio could depend on where each run landed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-50000}
@@ -12,6 +15,9 @@ anchors=${GRANSEG_ANCHORS:-$(cd .. && pwd)/shared/anchors/lammps}
 [[ -f "$anchors/in.saw2d" ]] || { echo "compare-lammps: no anchor input at $anchors (set GRANSEG_ANCHORS)" >&2; exit 2; }
 command -v lmp >/dev/null || { export DEBIAN_FRONTEND=noninteractive; apt-get update -qq; apt-get install -y -qq lammps; }
 [[ -x build/granseg ]] || bash scripts/build.sh
+cpu=${GRANSEG_BENCH_CPU:-$(( $(nproc) - 1 ))}
+pin=()
+command -v taskset >/dev/null && pin=(taskset -c "$cpu")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -19,7 +25,7 @@ trap 'rm -rf "$work"' EXIT
 run_lammps() {  # $1 = MPI ranks
   local log="$work/lammps-$1.log"
   if [[ $1 == 1 ]]; then
-    lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" -var nsettle0 4000 -var nsettle 10000 \
+    "${pin[@]}" lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" -var nsettle0 4000 -var nsettle 10000 \
       -var nprod "$steps" -var final "$work/final.dump" -log "$log" -screen none
   else
     mpirun -np "$1" --oversubscribe --allow-run-as-root lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" \
@@ -31,11 +37,14 @@ run_lammps() {  # $1 = MPI ranks
   awk -v t="$t" -v n="$steps" 'BEGIN { printf "%.1f\n", t / (1440 * n) * 1e9 }'
 }
 run_granseg() {  # $1 = threads
-  build/granseg bench --system saw2d --threads "$1" --steps "$steps" --warmup 14000 --json \
+  local p=()
+  [[ $1 == 1 ]] && p=("${pin[@]}")
+  "${p[@]}" build/granseg bench --system saw2d --threads "$1" --steps "$steps" --warmup 14000 --json \
     --set contact.law=linear --set contact.stiffness=100 --set run.dt=0.005 |
     /usr/bin/python3 -c 'import json,sys; print("%.1f" % json.loads(sys.stdin.readline())["ns_per_particle_step"])'
 }
 printf "%-34s %12s\n" "system saw2d, $steps timed steps" "ns/particle-step"
+[[ ${#pin[@]} -gt 0 ]] && echo "(one-core runs on CPU $cpu)"
 for t in "${threads[@]}"; do
   l=$(run_lammps "$t")
   g=$(run_granseg "$t")
