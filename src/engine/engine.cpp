@@ -64,9 +64,29 @@ struct RadialMap {
   double ds(double s_grain, double s_base) const { return s_grain - s_base; }
 };
 
-struct ForceTotals {
-  double max_overlap = 0;
+// Grain-grain separation: the minimum image when some axis is periodic, else the
+// plain difference (the same bits as Container::separation there, without its per-axis
+// tests in the hottest loops).
+template <int D, bool Periodic>
+struct MinImage {
+  const Container<D>& box;
+  [[gnu::always_inline]] Vec<D> operator()(const Vec<D>& a, const Vec<D>& b) const {
+    if constexpr (Periodic) return box.separation(a, b);
+    else return a - b;
+  }
 };
+
+template <int D, class F>
+void with_min_image(const Container<D>& box, F&& f) {
+  if (box.any_periodic()) f(MinImage<D, true>{box});
+  else f(MinImage<D, false>{box});
+}
+
+// The largest overlap seen, as a share of sigma. The division is done only for a
+// contact that may beat the current largest (a few per step), not for every contact.
+[[gnu::always_inline]] inline void note_overlap(double r, double sigma, double& max_overlap) {
+  if (sigma - r > max_overlap * sigma) max_overlap = std::max(max_overlap, 1.0 - r / sigma);
+}
 
 // Force on grain i from one partner; accumulates into f and tq.
 template <int D, class Law>
@@ -79,7 +99,7 @@ template <int D, class Law>
   const ContactForce<D> c = contact_force(law, damp, n, r, sigma, v_ij, spin_half);
   f += c.force;
   tq += c.torque_per_diameter * diameter_i;
-  max_overlap = std::max(max_overlap, 1.0 - r / sigma);
+  note_overlap(r, sigma, max_overlap);
 }
 
 // Base contact: the base grain has the base velocity, no spin, infinite mass.
@@ -198,6 +218,7 @@ void Engine<D>::kick_and_drift() {
   const auto& box = p_.container;
   const bool openings = !box.openings.empty();
   if (openings) exit_of_.assign(s.size(), -1);
+  with_min_image(box, [&](const auto sep) {
 #pragma omp parallel for schedule(static) reduction(max : dg, db, any_exit, hi[:3]) \
     reduction(min : first_bad, lo[:3])
   for (std::int64_t i = 0; i < n; ++i) {
@@ -214,7 +235,7 @@ void Engine<D>::kick_and_drift() {
     // Written so that a NaN fails the test too.
     if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
     if (have_refs) {
-      const Vec<D> moved = box.separation(s.pos[i], grain_ref_[i]);
+      const Vec<D> moved = sep(s.pos[i], grain_ref_[i]);
       dg = std::max(dg, norm2(moved));
       for (int a = 0; a < D; ++a) {
         lo[a] = std::min(lo[a], moved[a]);
@@ -222,9 +243,10 @@ void Engine<D>::kick_and_drift() {
       }
       Vec<D> rb = s.pos[i];
       rb[D - 1] -= zb_next;
-      db = std::max(db, norm2(box.separation(rb, base_ref_[i])) * base_inv_slack2_[i]);
+      db = std::max(db, norm2(sep(rb, base_ref_[i])) * base_inv_slack2_[i]);
     }
   }
+  });
   // Two bounds on how much closer any pair can have come (twice the largest displacement,
   // and the diagonal of the displacements' box); the smaller one counts.
   double spread2 = 0;
@@ -308,6 +330,8 @@ void Engine<D>::rebuild_grain_lists() {
     grain_nbr_.resize(n * cap);
     bool overflow = false;
     const std::int64_t nn = static_cast<std::int64_t>(n);
+    const double skin = p_.skin;
+    with_min_image(box, [&](const auto sep) {
 #pragma omp parallel for schedule(static) reduction(|| : overflow)
     for (std::int64_t ii = 0; ii < nn; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
@@ -320,8 +344,8 @@ void Engine<D>::rebuild_grain_lists() {
         for (auto* pj = grain_grid_.begin(*cn); pj != grain_grid_.end(*cn); ++pj) {
           const std::uint32_t j = *pj;
           if (j <= i) continue;
-          const double reach = cf * 0.5 * (di + s.diameter[j]) + p_.skin;
-          if (norm2(box.separation(ri, s.pos[j])) >= reach * reach) continue;
+          const double reach = cf * 0.5 * (di + s.diameter[j]) + skin;
+          if (norm2(sep(ri, s.pos[j])) >= reach * reach) continue;
           if (count == cap) { overflow = true; break; }
           row[count++] = j;
         }
@@ -331,6 +355,7 @@ void Engine<D>::rebuild_grain_lists() {
       std::sort(row, row + count);
       grain_count_[i] = count;
     }
+    });
     if (!overflow) break;
     grain_cap_ *= 2;
   }
@@ -438,7 +463,7 @@ void Engine<D>::forces() {
   const auto gcap = static_cast<std::size_t>(grain_cap_);
   const auto bcap = static_cast<std::size_t>(base_cap_);
   double overlap = 0;
-  auto kernel = [&](const auto& law, const auto& map) {
+  auto kernel = [&](const auto& law, const auto& map, const auto sep) {
 #pragma omp parallel reduction(max : overlap)
     {
       // Pass 1: each pair once, into the pair buffers.
@@ -453,7 +478,7 @@ void Engine<D>::forces() {
         for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
           const std::size_t p = base_p + k;
           const std::uint32_t j = grain_nbr_[p];
-          const Vec<D> d = box.separation(ri, s.pos[j]);
+          const Vec<D> d = sep(ri, s.pos[j]);
           const double sigma = 0.5 * (di + s.diameter[j]);
           const double range = cf * sigma;
           const double r2 = norm2(d);
@@ -464,7 +489,7 @@ void Engine<D>::forces() {
           pair_force_[p] = c.force;
           pair_torque_[p] = c.torque_per_diameter;
           pair_on_[p] = 1;
-          overlap = std::max(overlap, 1.0 - r / sigma);
+          note_overlap(r, sigma, overlap);
         }
       }
       // Pass 2: per grain, gravity (and settling drag), then partners in ascending
@@ -509,12 +534,14 @@ void Engine<D>::forces() {
       }
     }
   };
-  std::visit(
-      [&](const auto& law) {
-        if (p_.mapping == BaseMapping::radial) kernel(law, RadialMap<D>{});
-        else kernel(law, PlanarMap<D>{p_.base_period});
-      },
-      p_.law);
+  with_min_image(box, [&](const auto sep) {
+    std::visit(
+        [&](const auto& law) {
+          if (p_.mapping == BaseMapping::radial) kernel(law, RadialMap<D>{}, sep);
+          else kernel(law, PlanarMap<D>{p_.base_period}, sep);
+        },
+        p_.law);
+  });
   max_overlap_ = overlap;
   if (overlap > p_.max_overlap) report_overlap();
 }

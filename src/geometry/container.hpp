@@ -30,6 +30,11 @@ struct Container {
 
   double length(int a) const { return hi[a] - lo[a]; }
   bool periodic(int a) const { return kind[a] == Boundary::periodic; }
+  bool any_periodic() const {
+    for (int a = 0; a < D; ++a)
+      if (periodic(a)) return true;
+    return false;
+  }
 
   // Brings a grain back inside after a drift: periodic wrap or mirror reflection.
   // Returns the index of the opening the grain left through, or -1.
