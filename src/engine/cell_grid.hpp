@@ -62,6 +62,18 @@ class CellGrid {
   const std::uint32_t* neighbours_begin(std::uint32_t c) const { return table_.data() + table_start_[c]; }
   const std::uint32_t* neighbours_end(std::uint32_t c) const { return table_.data() + table_start_[c + 1]; }
 
+  // The same lookups through raw pointers, for hot loops that copy the view into
+  // thread-private variables (valid until the next bin or configure).
+  struct View {
+    const std::uint32_t *items, *start, *cell, *table, *table_start;
+    std::uint32_t cell_of_item(std::size_t i) const { return cell[i]; }
+    const std::uint32_t* begin(std::uint32_t c) const { return items + start[c]; }
+    const std::uint32_t* end(std::uint32_t c) const { return items + start[c + 1]; }
+    const std::uint32_t* neighbours_begin(std::uint32_t c) const { return table + table_start[c]; }
+    const std::uint32_t* neighbours_end(std::uint32_t c) const { return table + table_start[c + 1]; }
+  };
+  View view() const { return {items_.data(), start_.data(), cell_.data(), table_.data(), table_start_.data()}; }
+
  private:
   // For every cell, the distinct cells within one step along each axis (itself
   // included), in increasing order. Distinct matters when a periodic axis has

@@ -82,6 +82,16 @@ void with_min_image(const Container<D>& box, F&& f) {
   else f(MinImage<D, false>{box});
 }
 
+// Gravity, and while the bed settles (time < 0) the optional viscous drag that lets
+// soft springs (linear k = 100) settle without grains driving through each other.
+template <int D>
+[[gnu::always_inline]] inline Vec<D> gravity_and_drag(double g, double inv_mass, const Vec<D>& v, double drag) {
+  Vec<D> f{};
+  f[D - 1] = -g / inv_mass;
+  if (drag > 0.0) f -= v * (drag / inv_mass);
+  return f;
+}
+
 // The largest overlap seen, as a share of sigma. The division is done only for a
 // contact that may beat the current largest (a few per step), not for every contact.
 [[gnu::always_inline]] inline void note_overlap(double r, double sigma, double& max_overlap) {
@@ -219,32 +229,47 @@ void Engine<D>::kick_and_drift() {
   const bool openings = !box.openings.empty();
   if (openings) exit_of_.assign(s.size(), -1);
   with_min_image(box, [&](const auto sep) {
-#pragma omp parallel for schedule(static) reduction(max : dg, db, any_exit, hi[:3]) \
-    reduction(min : first_bad, lo[:3])
+#pragma omp parallel reduction(max : dg, db, any_exit, hi[:3]) reduction(min : first_bad, lo[:3]) \
+    firstprivate(h, dt, zb_next, n, have_refs, ztop, zfloor, sep)
+  {
+    // Raw array pointers, private to the thread (as in forces()).
+    Vec<D>* const pos = s.pos.data();
+    Vec<D>* const vel = s.vel.data();
+    Spin<D>* const spin = s.spin.data();
+    const Vec<D>* const force = s.force.data();
+    const Spin<D>* const torque = s.torque.data();
+    const double* const inv_mass = s.inv_mass.data();
+    const double* const inv_inertia = s.inv_inertia.data();
+    const Vec<D>* const gref = grain_ref_.data();
+    const Vec<D>* const bref = base_ref_.data();
+    const double* const bslack = base_inv_slack2_.data();
+    int* const exit_of = exit_of_.data();
+#pragma omp for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    s.vel[i] += s.force[i] * (h * s.inv_mass[i]);
-    s.spin[i] += s.torque[i] * (h * s.inv_inertia[i]);
-    s.pos[i] += s.vel[i] * dt;
-    const int gone = box.enforce(s.pos[i], s.vel[i]);
+    vel[i] += force[i] * (h * inv_mass[i]);
+    spin[i] += torque[i] * (h * inv_inertia[i]);
+    pos[i] += vel[i] * dt;
+    const int gone = box.enforce(pos[i], vel[i]);
     if (gone >= 0) {
-      exit_of_[static_cast<std::size_t>(i)] = gone;
+      exit_of[i] = gone;
       any_exit = 1;
       continue;
     }
-    const double z = s.pos[i][D - 1];
+    const double z = pos[i][D - 1];
     // Written so that a NaN fails the test too.
-    if (!(z < ztop && z >= zfloor) || !finite(s.spin[i])) first_bad = std::min(first_bad, i);
+    if (!(z < ztop && z >= zfloor) || !finite(spin[i])) first_bad = std::min(first_bad, i);
     if (have_refs) {
-      const Vec<D> moved = sep(s.pos[i], grain_ref_[i]);
+      const Vec<D> moved = sep(pos[i], gref[i]);
       dg = std::max(dg, norm2(moved));
       for (int a = 0; a < D; ++a) {
         lo[a] = std::min(lo[a], moved[a]);
         hi[a] = std::max(hi[a], moved[a]);
       }
-      Vec<D> rb = s.pos[i];
+      Vec<D> rb = pos[i];
       rb[D - 1] -= zb_next;
-      db = std::max(db, norm2(sep(rb, base_ref_[i])) * base_inv_slack2_[i]);
+      db = std::max(db, norm2(sep(rb, bref[i])) * bslack[i]);
     }
+  }
   }
   });
   // Two bounds on how much closer any pair can have come (twice the largest displacement,
@@ -331,21 +356,29 @@ void Engine<D>::rebuild_grain_lists() {
     bool overflow = false;
     const std::int64_t nn = static_cast<std::int64_t>(n);
     const double skin = p_.skin;
+    const auto grid = grain_grid_.view();
     with_min_image(box, [&](const auto sep) {
-#pragma omp parallel for schedule(static) reduction(|| : overflow)
+#pragma omp parallel reduction(|| : overflow) firstprivate(cap, nn, skin, cf, grid, sep)
+    {
+      const Vec<D>* const pos = s.pos.data();
+      const double* const diam = s.diameter.data();
+      std::uint32_t* const nbr = grain_nbr_.data();
+      std::uint32_t* const counts = grain_count_.data();
+#pragma omp for schedule(static)
     for (std::int64_t ii = 0; ii < nn; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      std::uint32_t* row = grain_nbr_.data() + i * cap;
+      std::uint32_t* row = nbr + i * cap;
       std::uint32_t count = 0;
-      const Vec<D> ri = s.pos[i];
-      const double di = s.diameter[i];
-      const std::uint32_t c = grain_grid_.cell_of_item(i);
-      for (auto* cn = grain_grid_.neighbours_begin(c); cn != grain_grid_.neighbours_end(c); ++cn) {
-        for (auto* pj = grain_grid_.begin(*cn); pj != grain_grid_.end(*cn); ++pj) {
+      const Vec<D> ri = pos[i];
+      const double di = diam[i];
+      const std::uint32_t c = grid.cell_of_item(i);
+      for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn) {
+        const std::uint32_t* const last = grid.end(*cn);
+        for (auto* pj = grid.begin(*cn); pj != last; ++pj) {
           const std::uint32_t j = *pj;
           if (j <= i) continue;
-          const double reach = cf * 0.5 * (di + s.diameter[j]) + skin;
-          if (norm2(sep(ri, s.pos[j])) >= reach * reach) continue;
+          const double reach = cf * 0.5 * (di + diam[j]) + skin;
+          if (norm2(sep(ri, pos[j])) >= reach * reach) continue;
           if (count == cap) { overflow = true; break; }
           row[count++] = j;
         }
@@ -353,7 +386,8 @@ void Engine<D>::rebuild_grain_lists() {
       // Sorted by partner: the force sum then has one order whichever list it came
       // from (after a restart the lists are rebuilt from scratch).
       std::sort(row, row + count);
-      grain_count_[i] = count;
+      counts[i] = count;
+    }
     }
     });
     if (!overflow) break;
@@ -432,14 +466,9 @@ void Engine<D>::rebuild_base_lists() {
   ++timings_.base_rebuilds;
 }
 
-// Gravity, and while the bed settles (time < 0) the optional viscous drag that lets
-// soft springs (linear k = 100) settle without grains driving through each other.
 template <int D>
 [[gnu::always_inline]] inline Vec<D> Engine<D>::external_force(std::size_t i, double drag) const {
-  Vec<D> f{};
-  f[D - 1] = -p_.g / state_.inv_mass[i];
-  if (drag > 0.0) f -= state_.vel[i] * (drag / state_.inv_mass[i]);
-  return f;
+  return gravity_and_drag(p_.g, state_.inv_mass[i], state_.vel[i], drag);
 }
 
 template <int D>
@@ -456,39 +485,65 @@ void Engine<D>::forces() {
   const double vb = base_velocity();
   const double cf = cutoff_factor(p_.law);
   const auto& box = p_.container;
-  const auto& damp = p_.damping;
+  const DampingParams damp = p_.damping;
   const auto& base = p_.base;
   const double drag = settle_drag_now();
   const double h = 0.5 * p_.dt;
   const auto gcap = static_cast<std::size_t>(grain_cap_);
   const auto bcap = static_cast<std::size_t>(base_cap_);
   double overlap = 0;
-  auto kernel = [&](const auto& law, const auto& map, const auto sep) {
-#pragma omp parallel reduction(max : overlap)
+  // Everything the loops read is private to each thread (firstprivate, and the array
+  // pointers below), so no use goes through the closure or OpenMP's shared block.
+  auto kernel = [&](const auto law, const auto map, const auto sep) {
+#pragma omp parallel reduction(max : overlap) firstprivate(n, zb, vb, cf, damp, drag, h, gcap, bcap, law, map, sep)
     {
+      // Raw array pointers, read once.
+      const Vec<D>* const pos = s.pos.data();
+      Vec<D>* const vel = s.vel.data();
+      Spin<D>* const spin = s.spin.data();
+      const double* const diam = s.diameter.data();
+      const double* const inv_mass = s.inv_mass.data();
+      const double* const inv_inertia = s.inv_inertia.data();
+      Vec<D>* const force = s.force.data();
+      Spin<D>* const torque = s.torque.data();
+      const std::uint32_t* const g_count = grain_count_.data();
+      const std::uint32_t* const g_nbr = grain_nbr_.data();
+      const std::uint32_t* const lo_start = lower_start_.data();
+      const std::uint32_t* const lo_pair = lower_pair_.data();
+      Vec<D>* const pf = pair_force_.data();
+      Spin<D>* const pt = pair_torque_.data();
+      std::uint8_t* const on = pair_on_.data();
+      const std::uint32_t* const b_count = base_count_.data();
+      const std::uint32_t* const b_nbr = base_nbr_.data();
+      const double* const base_s = base.s.data();
+      const double* const base_z = base.z.data();
+      const double base_d = base.diameter;
+      const double g = p_.g;
+
       // Pass 1: each pair once, into the pair buffers.
 #pragma omp for schedule(static)
       for (std::int64_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        const Vec<D> ri = s.pos[i];
-        const Vec<D> vi = s.vel[i];
-        const double di = s.diameter[i];
-        const Spin<D> wi = s.spin[i] * di;
+        const Vec<D> ri = pos[i];
+        const Vec<D> vi = vel[i];
+        const double di = diam[i];
+        const Spin<D> wi = spin[i] * di;
         const std::size_t base_p = i * gcap;
-        for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
+        const std::uint32_t count = g_count[i];
+        for (std::uint32_t k = 0; k < count; ++k) {
           const std::size_t p = base_p + k;
-          const std::uint32_t j = grain_nbr_[p];
-          const Vec<D> d = sep(ri, s.pos[j]);
-          const double sigma = 0.5 * (di + s.diameter[j]);
+          const std::uint32_t j = g_nbr[p];
+          const Vec<D> d = sep(ri, pos[j]);
+          const double sigma = 0.5 * (di + diam[j]);
           const double range = cf * sigma;
           const double r2 = norm2(d);
-          if (r2 >= range * range) { pair_on_[p] = 0; continue; }
+          if (r2 >= range * range) { on[p] = 0; continue; }
           const double r = std::sqrt(r2);
-          const ContactForce<D> c = contact_force(law, damp, d * (1.0 / r), r, sigma, vi - s.vel[j],
-                                                  (wi + s.spin[j] * s.diameter[j]) * 0.5);
-          pair_force_[p] = c.force;
-          pair_torque_[p] = c.torque_per_diameter;
-          pair_on_[p] = 1;
+          const ContactForce<D> c = contact_force(law, damp, d * (1.0 / r), r, sigma, vi - vel[j],
+                                                  (wi + spin[j] * diam[j]) * 0.5);
+          pf[p] = c.force;
+          pt[p] = c.torque_per_diameter;
+          on[p] = 1;
           note_overlap(r, sigma, overlap);
         }
       }
@@ -497,39 +552,42 @@ void Engine<D>::forces() {
 #pragma omp for schedule(static)
       for (std::int64_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        Vec<D> f = external_force(i, drag);
+        Vec<D> f = gravity_and_drag(g, inv_mass[i], vel[i], drag);
         Spin<D> tq{};
-        const double di = s.diameter[i];
-        for (std::uint32_t q = lower_start_[i]; q < lower_start_[i + 1]; ++q) {
-          const std::uint32_t p = lower_pair_[q];
-          if (!pair_on_[p]) continue;
-          f -= pair_force_[p];
-          tq += pair_torque_[p] * di;
+        const double di = diam[i];
+        for (std::uint32_t q = lo_start[i]; q < lo_start[i + 1]; ++q) {
+          const std::uint32_t p = lo_pair[q];
+          if (!on[p]) continue;
+          f -= pf[p];
+          tq += pt[p] * di;
         }
         const std::size_t base_p = i * gcap;
-        for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
+        const std::uint32_t count = g_count[i];
+        for (std::uint32_t k = 0; k < count; ++k) {
           const std::size_t p = base_p + k;
-          if (!pair_on_[p]) continue;
-          f += pair_force_[p];
-          tq += pair_torque_[p] * di;
+          if (!on[p]) continue;
+          f += pf[p];
+          tq += pt[p] * di;
         }
-        if (base_count_[i] > 0) {
-          const Vec<D> ri = s.pos[i];
+        if (b_count[i] > 0) {
+          const Vec<D> ri = pos[i];
           const Vec<2> q = map.profile(ri, zb);
-          const std::uint32_t* brow = base_nbr_.data() + i * bcap;
-          for (std::uint32_t k = 0; k < base_count_[i]; ++k) {
+          const std::uint32_t* brow = b_nbr + i * bcap;
+          const Vec<D> vi = vel[i];
+          const Spin<D> wi = spin[i];
+          for (std::uint32_t k = 0; k < b_count[i]; ++k) {
             const std::uint32_t b = brow[k];
-            add_base_contact<D>(law, damp, map, ri, q, s.vel[i], s.spin[i], di, base.s[b], base.z[b],
-                                base.diameter, vb, cf, f, tq, overlap);
+            add_base_contact<D>(law, damp, map, ri, q, vi, wi, di, base_s[b], base_z[b], base_d, vb, cf, f, tq,
+                                overlap);
           }
         }
-        s.force[i] = f;
-        s.torque[i] = tq;
+        force[i] = f;
+        torque[i] = tq;
         // Pass 1 is over (the loop's barrier) and pass 2 reads only grain i's own
         // velocity: the kick can be done in place.
         if constexpr (Kick) {
-          s.vel[i] += f * (h * s.inv_mass[i]);
-          s.spin[i] += tq * (h * s.inv_inertia[i]);
+          vel[i] += f * (h * inv_mass[i]);
+          spin[i] += tq * (h * inv_inertia[i]);
         }
       }
     }
