@@ -407,7 +407,6 @@ void Engine<D>::rebuild_grain_lists() {
       lower_pair_[fill[grain_nbr_[i * cap + k]]++] = static_cast<std::uint32_t>(i * cap + k);
   pair_force_.resize(n * cap);
   pair_torque_.resize(n * cap);
-  pair_on_.resize(n * cap);
   ++timings_.grain_rebuilds;
 }
 
@@ -512,7 +511,6 @@ void Engine<D>::forces() {
       const std::uint32_t* const lo_pair = lower_pair_.data();
       Vec<D>* const pf = pair_force_.data();
       Spin<D>* const pt = pair_torque_.data();
-      std::uint8_t* const on = pair_on_.data();
       const std::uint32_t* const b_count = base_count_.data();
       const std::uint32_t* const b_nbr = base_nbr_.data();
       const double* const base_s = base.s.data();
@@ -537,13 +535,18 @@ void Engine<D>::forces() {
           const double sigma = 0.5 * (di + diam[j]);
           const double range = cf * sigma;
           const double r2 = norm2(d);
-          if (r2 >= range * range) { on[p] = 0; continue; }
+          // Out of range: a zero force, so that pass 2 sums every entry without a test
+          // (a data-dependent branch there mispredicts about as often as it is taken).
+          if (r2 >= range * range) {
+            pf[p] = Vec<D>{};
+            pt[p] = Spin<D>{};
+            continue;
+          }
           const double r = std::sqrt(r2);
           const ContactForce<D> c = contact_force(law, damp, d * (1.0 / r), r, sigma, vi - vel[j],
                                                   (wi + spin[j] * diam[j]) * 0.5);
           pf[p] = c.force;
           pt[p] = c.torque_per_diameter;
-          on[p] = 1;
           note_overlap(r, sigma, overlap);
         }
       }
@@ -557,7 +560,6 @@ void Engine<D>::forces() {
         const double di = diam[i];
         for (std::uint32_t q = lo_start[i]; q < lo_start[i + 1]; ++q) {
           const std::uint32_t p = lo_pair[q];
-          if (!on[p]) continue;
           f -= pf[p];
           tq += pt[p] * di;
         }
@@ -565,7 +567,6 @@ void Engine<D>::forces() {
         const std::uint32_t count = g_count[i];
         for (std::uint32_t k = 0; k < count; ++k) {
           const std::size_t p = base_p + k;
-          if (!on[p]) continue;
           f += pf[p];
           tq += pt[p] * di;
         }

@@ -112,12 +112,13 @@ class Engine {
   // Half lists: row i holds the partners j > i (sorted), in fixed-capacity rows; pair
   // p = i * cap + k. Each pair's force is computed once into the pair buffers and then
   // gathered per grain in ascending partner order (lower partners via lower_*), which
-  // is exactly the order, and so the bits, of a full loop over partners.
+  // is exactly the order, and so the bits, of a full loop over partners. A listed pair
+  // out of range holds a zero force, added like the others: x + 0 is x for every x but
+  // -0, so only the sign of an exactly zero sum could differ from skipping it.
   std::vector<std::uint32_t> grain_count_, grain_nbr_;
   std::vector<std::uint32_t> lower_start_, lower_pair_;
   std::vector<Vec<D>> pair_force_;
   std::vector<Spin<D>> pair_torque_;
-  std::vector<std::uint8_t> pair_on_;
   std::vector<std::uint32_t> base_count_, base_nbr_;
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
