@@ -30,8 +30,9 @@ struct PlanarMap {
     if (period > 0) s -= period * std::floor(s / period);
     return Vec<2>{{s, r[D - 1] - zb}};
   }
-  // d: separation in the profile plane (grain minus base point)
-  Vec<D> lift(const Vec<D>& /*r*/, const Vec<2>& d) const {
+  // q: the grain's own profile point (profile(r, zb)), d: the separation from the base
+  // point in the profile plane.
+  Vec<D> lift(const Vec<D>& /*r*/, const Vec<2>& /*q*/, const Vec<2>& d) const {
     Vec<D> out{};
     out[0] = d[0];
     out[D - 1] = d[1];
@@ -49,9 +50,9 @@ struct RadialMap {
   Vec<2> profile(const Vec<D>& r, double zb) const {
     return Vec<2>{{std::hypot(r[0], r[1]), r[D - 1] - zb}};
   }
-  Vec<D> lift(const Vec<D>& r, const Vec<2>& d) const {
+  Vec<D> lift(const Vec<D>& r, const Vec<2>& q, const Vec<2>& d) const {
     Vec<D> out{};
-    const double rho = std::hypot(r[0], r[1]);
+    const double rho = q[0];  // the grain's distance from the axis, computed once per grain
     // On the axis every direction of the ring is equally near: by symmetry the ring
     // pushes only vertically, so the horizontal part is dropped.
     if (rho > 1e-12) {
@@ -125,7 +126,7 @@ template <int D, class Law, class Map>
   if (r2 >= range * range) return;
   Vec<D> v_ij = v_i;
   v_ij[D - 1] -= vb;
-  const Vec<D> d = map.lift(r_i, dq);
+  const Vec<D> d = map.lift(r_i, q_i, dq);
   // For a torus the lifted separation has the profile-plane length (norm2(dq)).
   add_contact<D>(law, damp, d, r2, sigma, range * range, v_ij, w_i * (0.5 * d_i), d_i, f, tq,
                  max_overlap);
