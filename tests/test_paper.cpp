@@ -170,9 +170,16 @@ TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
   EXPECT_NE(times.find("ensemble/run-01,"), std::string::npos) << times;
   EXPECT_NE(times.find("ensemble/run-02,"), std::string::npos) << times;
 
-  // run-01 finished: reused. run-02 "stopped" with its checkpoint: resumed in place
-  // (the marker file survives). A stray directory is removed.
+  // run-01 finished: reused, even though its config.toml lacks a key that has its
+  // default (as if the key had been added to granseg since the run). run-02 "stopped"
+  // with its checkpoint: resumed in place (the marker file survives). A stray
+  // directory is removed.
   {
+    std::string c = slurp(r1 / "config.toml");
+    const auto key_at = c.find("settle_drag = 0.0\n");
+    ASSERT_NE(key_at, std::string::npos) << c;
+    c.erase(key_at, 18);
+    std::ofstream(r1 / "config.toml") << c;
     std::string j = slurp(r2 / "run.json");
     const auto at = j.find("\"finished\"");
     ASSERT_NE(at, std::string::npos);
@@ -192,9 +199,14 @@ TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
   EXPECT_NE(slurp(out / "README.md").find("1 runs finished, 1 resumed"), std::string::npos)
       << slurp(out / "README.md");
 
-  // A run whose config is not this experiment's is stale: run afresh, same bits.
+  // A run whose config is not this experiment's is stale: run afresh, same bits. (A
+  // comment alone would not make it stale: the file is compared as a config.)
   {
-    std::ofstream(r2 / "config.toml", std::ios::app) << "# edited\n";
+    std::string c = slurp(r2 / "config.toml");
+    const auto skin_at = c.find("skin = 0.3\n");
+    ASSERT_NE(skin_at, std::string::npos) << c;
+    c.replace(skin_at, 10, "skin = 0.31");
+    std::ofstream(r2 / "config.toml") << c << "# edited\n";
   }
   ASSERT_NO_THROW(run_paper("fig2", true, out, 2));
   EXPECT_FALSE(fs::exists(r2 / "marker")) << "a stale run is removed and run again";

@@ -90,18 +90,12 @@ struct Task {
 };
 
 // What an earlier invocation left in a run directory. A run is reused or resumed only
-// if its config.toml is exactly the one this invocation would write (same experiment,
-// scale and seed); anything else is stale and is run afresh.
+// if its config.toml is this invocation's config (same experiment, scale and seed; see
+// config_file_matches); anything else is stale and is run afresh.
 enum class Prior { none, finished, resumable };
 
 Prior prior_state(const fs::path& dir, const Config& expected) {
-  std::string toml;
-  try {
-    toml = read_file(dir / "config.toml");
-  } catch (const InputError&) {
-    return Prior::none;
-  }
-  if (toml != to_toml(expected)) return Prior::none;
+  if (!config_file_matches((dir / "config.toml").string(), expected)) return Prior::none;
   const std::string status = read_run_status(dir / "run.json");
   if (status == "finished") return Prior::finished;
   // "running" (killed) or "stopped" (signal): its last checkpoint carries on exactly.

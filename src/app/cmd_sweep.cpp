@@ -8,7 +8,8 @@
 //
 // NAME joins "key=value" per axis with "__" (base.teeth=20__grains.large.diameter=1.2),
 // characters other than [A-Za-z0-9._+=-] becoming '_'. A run counts as done when its
-// run.json says "finished" and its config.toml is the one this sweep would write, so
+// run.json says "finished" and its config.toml reads as the point's config (a key added
+// to granseg since counts with its default: config_file_matches), so
 // rerunning the same command after a kill (or after editing the grid) redoes exactly the
 // missing, unfinished or stale runs, and the summary, computed only from finished runs'
 // files in grid order, comes out bit for bit the same.
@@ -279,11 +280,7 @@ class Sweep {
     if (read_run_status(rd / "run.json") != "finished") return std::nullopt;
     Config c = points_[p].cfg;
     c.run.seed = seed(p, k);
-    try {
-      if (read_file(rd / "config.toml") != to_toml(c)) return std::nullopt;
-    } catch (const InputError&) {
-      return std::nullopt;
-    }
+    if (!config_file_matches((rd / "config.toml").string(), c)) return std::nullopt;
     try {
       return measured_[key] = metric_values(measure_run(rd));
     } catch (const InputError& e) {

@@ -875,4 +875,12 @@ std::string read_input_file(const std::string& path, std::string_view what) {
   return text.str();
 }
 
+bool config_file_matches(const std::string& path, const Config& expected) {
+  try {
+    return to_toml(parse_config_file(path)) == to_toml(expected);
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 }  // namespace granseg

@@ -37,6 +37,11 @@ void apply_set(toml::table& table, const std::string& key_eq_value);
 // gives an identical Config. [feed] and [[outlets]] appear only when in use.
 std::string to_toml(const Config& config);
 
+// Whether the config a run wrote (its config.toml) is `expected`: read with today's
+// parser, so a key added since the run was made counts with its default (and a finished
+// run is not thrown away for it); false if the file is missing or no longer parses.
+bool config_file_matches(const std::string& path, const Config& expected);
+
 // Whether `dotted_key` (e.g. "base.teeth") names a config key that --set can give;
 // the keys of [[outlets]] entries are not among them.
 bool is_config_key(std::string_view dotted_key);
