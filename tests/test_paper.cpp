@@ -196,8 +196,11 @@ TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
   EXPECT_EQ(slurp(r2 / "series.csv"), series2);
   EXPECT_FALSE(fs::exists(out / "ensemble" / "run-07"));
   EXPECT_EQ(slurp(out / "ensemble" / "mean" / "series.csv"), mean);
-  EXPECT_NE(slurp(out / "README.md").find("1 runs finished, 1 resumed"), std::string::npos)
-      << slurp(out / "README.md");
+  const std::string readme = slurp(out / "README.md");
+  EXPECT_NE(readme.find("1 runs finished, 1 resumed"), std::string::npos) << readme;
+  // The listed commands make each run from scratch, the resumed one too.
+  EXPECT_NE(readme.find("run-02 --seed 2"), std::string::npos) << readme;
+  EXPECT_EQ(readme.find(" resume " + out.string()), std::string::npos) << readme;
 
   // A run whose config is not this experiment's is stale: run afresh, same bits. (A
   // comment alone would not make it stale: the file is compared as a config.)

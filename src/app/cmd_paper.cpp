@@ -82,7 +82,8 @@ struct Task {
   std::size_t variant = 0;
   fs::path dir;
   std::uint64_t seed = 1;
-  std::vector<std::string> args;  // argv, args[0] the executable
+  std::vector<std::string> args;      // argv of the process to start, args[0] the executable
+  std::vector<std::string> run_args;  // the `granseg run` that makes this run from scratch
   double wall = 0;
   double cpu = 0;  // user + system time of the run's process(es), over every invocation
   int code = -1;   // exit code; -1 not run
@@ -359,17 +360,19 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
       t.reused = true;
       t.code = 0;
       ++reused;
-    } else if (prior == Prior::resumable) {
+    }
+    t.run_args = {exe, "run"};
+    for (const auto& s : e.variants[t.variant].sets) {
+      t.run_args.push_back("--set");
+      t.run_args.push_back(s);
+    }
+    t.run_args.insert(t.run_args.end(), {"--out", t.dir.string(), "--seed", std::to_string(t.seed), "--threads",
+                                         std::to_string(threads), "--quiet"});
+    if (prior == Prior::resumable) {
       t.args = {exe, "resume", t.dir.string(), "--threads", std::to_string(threads), "--quiet"};
       ++resumed;
-    } else {
-      t.args = {exe, "run"};
-      for (const auto& s : e.variants[t.variant].sets) {
-        t.args.push_back("--set");
-        t.args.push_back(s);
-      }
-      t.args.insert(t.args.end(), {"--out", t.dir.string(), "--seed", std::to_string(t.seed), "--threads",
-                                   std::to_string(threads), "--quiet"});
+    } else if (prior == Prior::none) {
+      t.args = t.run_args;
       times.erase(key);
     }
     if (prior != Prior::none) {
@@ -575,11 +578,13 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
 
   md += "\n## Figures\n\n";
   for (const auto& n : figure_notes) md += "- " + n + "\n";
-  md += "\n## Runs\n\nEach run directory holds its fully resolved config.toml and run.json.\n\n";
+  md += "\n## Runs\n\nEach run directory holds its fully resolved config.toml and run.json. The commands make "
+        "each run from scratch (an interrupted one was continued with `granseg resume DIR`, which gives the same "
+        "files).\n\n";
   for (std::size_t k = 0; k < e.variants.size(); ++k) {
     md += fmt::format("### {}\n\n```\n", e.variants[k].name);
     for (const auto& t : tasks)
-      if (t.variant == k) md += command_line(t.args) + "\n";
+      if (t.variant == k) md += command_line(t.run_args) + "\n";
     md += "```\n\n";
   }
   write_file_atomic(out / "README.md", md);
