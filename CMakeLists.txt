@@ -41,11 +41,14 @@ if(GRANSEG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE GRANSEG_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANSEG_GIT)
-  set(GRANSEG_GIT unknown)
-endif()
+# The commit, looked up at every build (cmake/git_version.cmake), into a generated header
+# that only src/app/build_info.cpp includes.
+set(GRANSEG_GIT_HEADER ${CMAKE_BINARY_DIR}/generated/granseg_git.hpp)
+add_custom_target(granseg_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GRANSEG_GIT_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${GRANSEG_GIT_HEADER}
+  COMMENT "" VERBATIM)
 
 # Every source under src/ except the command-line entry point goes into one library,
 # so tests and benchmarks link exactly the code the binary runs.
@@ -53,8 +56,10 @@ file(GLOB_RECURSE GRANSEG_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cp
 list(REMOVE_ITEM GRANSEG_SOURCES ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 add_library(granseg_core STATIC ${GRANSEG_SOURCES})
 target_include_directories(granseg_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE})
+target_include_directories(granseg_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(granseg_core granseg_git_version)
 target_compile_definitions(granseg_core PUBLIC
-  GRANSEG_VERSION="${PROJECT_VERSION}" GRANSEG_GIT="${GRANSEG_GIT}"
+  GRANSEG_VERSION="${PROJECT_VERSION}"
   GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(granseg_core PUBLIC tomlplusplus::tomlplusplus CLI11::CLI11 fmt::fmt
   OpenMP::OpenMP_CXX PkgConfig::CAIRO)

@@ -71,7 +71,10 @@ TEST(Cli, Help) {
     EXPECT_NE(p.out.find(cmd), std::string::npos) << cmd << " missing from --help";
   const Proc v = granseg({"--version"});
   EXPECT_EQ(v.code, 0);
-  EXPECT_FALSE(v.out.empty());
+  // The version and the commit the build was made from (looked up at build time, not
+  // at the last CMake configure), "-dirty" with uncommitted changes to tracked files.
+  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(^\d+\.\d+\.\d+ \(([0-9a-f]{7,}(-dirty)?|unknown)\)\s*$)")))
+      << v.out;
 }
 
 TEST(Cli, BadArgumentsExit2WithOneLine) {

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "app/bench.hpp"
+#include "app/build_info.hpp"
 #include "app/commands.hpp"
 #include "io/run_json.hpp"
 #include "app/run_driver.hpp"
@@ -34,7 +35,7 @@ Config load(const std::string& path, const std::vector<std::string>& sets) {
 int main(int argc, char** argv) {
   CLI::App app{"granseg: vibrated granular layers on a sawtooth base (Rapaport's segregation model)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(GRANSEG_VERSION) + " (" + GRANSEG_GIT + ")");
+  app.set_version_flag("--version", std::string(build_version()) + " (" + build_commit() + ")");
 
   std::string config;
   std::vector<std::string> sets;

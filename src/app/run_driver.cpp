@@ -13,6 +13,7 @@
 
 #include "engine/engine.hpp"
 #include "io/atomic_file.hpp"
+#include "app/build_info.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_writer.hpp"
 #include "io/errors.hpp"
@@ -401,8 +402,8 @@ class Driver {
   }
 
   void set_status(const std::string& status, const std::string& message) {
-    info_.version = GRANSEG_VERSION;
-    info_.git_commit = GRANSEG_GIT;
+    info_.version = build_version();
+    info_.git_commit = build_commit();
     info_.status = status;
     info_.seed = cfg_.run.seed;
     info_.threads = omp_get_max_threads();
