@@ -4,7 +4,7 @@
 #   scripts/reproduce-paper.sh [--quick] [--jobs J] [FIG ...]    (default: every figure)
 #
 # Safe to stop at any moment and to run again: `granseg paper` reuses finished runs and
-# resumes interrupted ones from their checkpoints, so the full set (about 20 hours on a
+# resumes interrupted ones from their checkpoints, so the full set (about a day on a
 # 2-core machine) can be carried over several sittings. It runs from a copy of the
 # binary (build/granseg, or $GRANSEG when set), so rebuilding build/granseg meanwhile
 # does not break the runs in flight.
