@@ -37,7 +37,13 @@ for fig in "${figs[@]}"; do
   [[ ${#quick[@]} -gt 0 ]] && suffix="-quick"
   out="runs/paper-$fig$suffix"
   echo "== $(date -u +%FT%TZ) granseg paper $fig ${quick[*]} -> $out"
-  if ! "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out"; then
+  # The 3D cylinder is one run on every core: with libgomp's default spinning at its
+  # barriers, anything else running on the machine slowed it severalfold. A passive wait
+  # should cost it little (a step takes tens of milliseconds there, a wake-up some
+  # microseconds; not measured yet). The 2D runs use one thread each and are not affected.
+  env=()
+  [[ $fig == fig5 && -z ${OMP_WAIT_POLICY:-} ]] && env=(OMP_WAIT_POLICY=PASSIVE)
+  if ! env "${env[@]}" "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out"; then
     echo "== granseg paper $fig failed (see $out/README.md); going on with the rest" >&2
     status=1
   fi
