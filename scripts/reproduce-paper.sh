@@ -37,10 +37,11 @@ for fig in "${figs[@]}"; do
   [[ ${#quick[@]} -gt 0 ]] && suffix="-quick"
   out="runs/paper-$fig$suffix"
   echo "== $(date -u +%FT%TZ) granseg paper $fig ${quick[*]} -> $out"
-  # The 3D cylinder is one run on every core: with libgomp's default spinning at its
-  # barriers, anything else running on the machine slowed it severalfold. A passive wait
-  # should cost it little (a step takes tens of milliseconds there, a wake-up some
-  # microseconds; not measured yet). The 2D runs use one thread each and are not affected.
+  # The 3D cylinder is one run on every core. libgomp spins at its barriers by default,
+  # and multi-threaded runs sharing the 2 cores with other work were found about 10x
+  # slower (session 2); a passive wait should cost it little (a step takes tens of
+  # milliseconds there, a wake-up microseconds), but that is not measured yet. The 2D
+  # runs use one thread each and are not affected.
   env=()
   [[ $fig == fig5 && -z ${OMP_WAIT_POLICY:-} ]] && env=(OMP_WAIT_POLICY=PASSIVE)
   if ! env "${env[@]}" "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out"; then

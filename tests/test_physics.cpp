@@ -664,10 +664,6 @@ TEST(PhysicsPaths, OptimisedEqualsReference3DCylinder) {
   expect_paths_agree<3>(c, 300, "3D cylinder");
 }
 
-// The Verlet lists are complete: with a much larger skin the lists hold many more
-// (out-of-range) pairs and are rebuilt at other steps, but the in-range pairs and
-// their order are the same, so whole trajectories are bitwise identical. (Spatial
-// sorting is off: its cell order depends on the cell size, hence on the skin.)
 // run_with_skin: the positions and list-rebuild counts after `steps` steps from step
 // `start`, with the given skin and spatial sorting off.
 template <int D>
@@ -684,6 +680,10 @@ std::pair<std::vector<Vec<D>>, StepTimings> run_with_skin(const Config& c, doubl
   return {e.state().pos, e.timings()};
 }
 
+// The Verlet lists are complete: with a much larger skin the lists hold many more
+// (out-of-range) pairs and are rebuilt at other steps, but the in-range pairs and
+// their order are the same, so whole trajectories are bitwise identical. (Spatial
+// sorting is off: its cell order depends on the cell size, hence on the skin.)
 TEST(PhysicsPaths, TrajectoryIndependentOfSkin) {
   OneThread one;
   Config c = small_config(2);

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -81,6 +82,7 @@ std::string command_line(const std::vector<std::string>& args) {
 struct Task {
   std::size_t variant = 0;
   fs::path dir;
+  std::string key;  // dir relative to the experiment's folder: its row in times.csv
   std::uint64_t seed = 1;
   std::vector<std::string> args;      // argv of the process to start, args[0] the executable
   std::vector<std::string> run_args;  // the `granseg run` that makes this run from scratch
@@ -163,7 +165,7 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, con
     ++done;
     fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, done, todo, t.dir.string(),
                t.code == 0 ? "finished" : fmt::format("FAILED (exit {})", t.code), t.wall, t.cpu);
-    auto& [wall, cpu] = times[fs::relative(t.dir, out).generic_string()];
+    auto& [wall, cpu] = times[t.key];
     wall += t.wall;
     cpu += t.cpu;
     t.wall = wall;
@@ -348,19 +350,14 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   // other content of the variant directories (stale runs, means) is removed: it would
   // mix into this experiment's figures.
   fs::create_directories(out / "figures");
-  RunTimes times = read_times(out / "times.csv");
-  std::map<fs::path, bool> keep;  // run directories left in place
+  const RunTimes earlier = read_times(out / "times.csv");
+  RunTimes times;  // the rows of the runs carried over; fresh runs start at zero
+  std::set<fs::path> keep;  // run directories left in place
   std::size_t reused = 0, resumed = 0;
   for (auto& t : tasks) {
     Config expected = configs[t.variant];
     expected.run.seed = t.seed;
-    const Prior prior = prior_state(t.dir, expected);
-    const std::string key = fs::relative(t.dir, out).generic_string();
-    if (prior == Prior::finished) {
-      t.reused = true;
-      t.code = 0;
-      ++reused;
-    }
+    t.key = fs::relative(t.dir, out).generic_string();
     t.run_args = {exe, "run"};
     for (const auto& s : e.variants[t.variant].sets) {
       t.run_args.push_back("--set");
@@ -368,16 +365,24 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
     }
     t.run_args.insert(t.run_args.end(), {"--out", t.dir.string(), "--seed", std::to_string(t.seed), "--threads",
                                          std::to_string(threads), "--quiet"});
-    if (prior == Prior::resumable) {
-      t.args = {exe, "resume", t.dir.string(), "--threads", std::to_string(threads), "--quiet"};
-      ++resumed;
-    } else if (prior == Prior::none) {
-      t.args = t.run_args;
-      times.erase(key);
+    switch (prior_state(t.dir, expected)) {
+      case Prior::finished:
+        t.reused = true;
+        t.code = 0;
+        ++reused;
+        break;
+      case Prior::resumable:
+        t.args = {exe, "resume", t.dir.string(), "--threads", std::to_string(threads), "--quiet"};
+        ++resumed;
+        break;
+      case Prior::none:
+        t.args = t.run_args;
+        continue;
     }
-    if (prior != Prior::none) {
-      keep[t.dir] = true;
-      if (const auto it = times.find(key); it != times.end()) std::tie(t.wall, t.cpu) = it->second;
+    keep.insert(t.dir);
+    if (const auto it = earlier.find(t.key); it != earlier.end()) {
+      times[t.key] = it->second;
+      std::tie(t.wall, t.cpu) = it->second;
     }
   }
   for (const auto& v : e.variants) {
@@ -387,11 +392,6 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
     for (const auto& entry : fs::directory_iterator(vd))
       if (!keep.count(entry.path())) fs::remove_all(entry.path());
   }
-  for (auto it = times.begin(); it != times.end();)  // rows of runs no longer in the experiment
-    it = std::any_of(tasks.begin(), tasks.end(),
-                     [&](const Task& t) { return fs::relative(t.dir, out).generic_string() == it->first; })
-             ? std::next(it)
-             : times.erase(it);
   write_times(out / "times.csv", times);
   fmt::print(stderr, "paper {} ({}): {} runs ({} finished already, {} to resume), {} at a time, {} thread(s) each, "
              "into {}\n",

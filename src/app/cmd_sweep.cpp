@@ -34,8 +34,8 @@
 
 #include "app/commands.hpp"
 #include "io/atomic_file.hpp"
-#include "io/run_json.hpp"
 #include "io/errors.hpp"
+#include "io/run_json.hpp"
 #include "measure/segregation_metrics.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/scenario.hpp"

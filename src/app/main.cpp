@@ -3,16 +3,14 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include <fstream>
-#include <iterator>
 #include <optional>
 
 #include "app/bench.hpp"
 #include "app/build_info.hpp"
 #include "app/commands.hpp"
-#include "io/run_json.hpp"
 #include "app/run_driver.hpp"
 #include "io/errors.hpp"
+#include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
 
 using namespace granseg;

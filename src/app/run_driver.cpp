@@ -11,9 +11,9 @@
 #include <cmath>
 #include <memory>
 
+#include "app/build_info.hpp"
 #include "engine/engine.hpp"
 #include "io/atomic_file.hpp"
-#include "app/build_info.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_writer.hpp"
 #include "io/errors.hpp"
