@@ -1,11 +1,17 @@
 // `granseg paper`: the experiment table, and every experiment end to end at the tiny
 // scale (GRANSEG_PAPER_SCALE=tiny: seconds per experiment) through run_paper.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "app/commands.hpp"
 #include "app/paper_experiments.hpp"
@@ -216,6 +222,59 @@ TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
   EXPECT_EQ(slurp(r2 / "series.csv"), series2);
   EXPECT_EQ(slurp(r1 / "run.json"), json1);
   fs::remove_all(out);
+}
+
+// SIGTERM to `granseg paper` (as a batch system sends it) stops the experiment: the
+// run going gets the signal and checkpoints, no new run starts, nothing is averaged or
+// drawn, the exit code says it did not finish. The same command again finishes it
+// with the bits of an uninterrupted experiment.
+TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
+  const fs::path ref = fs::temp_directory_path() / "granseg-paper-test-signal-ref";
+  const fs::path out = fs::temp_directory_path() / "granseg-paper-test-signal";
+  fs::remove_all(ref);
+  fs::remove_all(out);
+  ASSERT_NO_THROW(run_paper("fig2", true, ref, 1));
+
+  const fs::path err = fs::temp_directory_path() / "granseg-paper-test-signal.err";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(e, 2);
+    ::alarm(120);
+    const std::string exe = GRANSEG_BINARY, dir = out.string();
+    ::execl(exe.c_str(), exe.c_str(), "paper", "fig2", "--quick", "--jobs", "1", "--out", dir.c_str(), nullptr);
+    ::_exit(127);
+  }
+  // One run at a time: while the first one runs, the second has not started, so the
+  // signal always finds the pool going.
+  const fs::path first = out / "ensemble" / "run-01" / "run.json";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (slurp(first).find("\"running\"") == std::string::npos &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  ::kill(pid, SIGTERM);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  ASSERT_TRUE(WIFEXITED(st)) << "killed by the signal instead of stopping: " << slurp(err);
+  EXPECT_EQ(WEXITSTATUS(st), 1) << slurp(err);
+  EXPECT_NE(slurp(err).find("stopped by signal 15"), std::string::npos) << slurp(err);
+  EXPECT_NE(slurp(err).find("run the same command again"), std::string::npos) << slurp(err);
+  EXPECT_NE(slurp(out / "README.md").find("not finished"), std::string::npos) << slurp(out / "README.md");
+  EXPECT_FALSE(fs::exists(out / "ensemble" / "mean")) << "nothing is averaged from half an experiment";
+  EXPECT_FALSE(fs::exists(out / "figures" / "fig2.png")) << "nothing is drawn from half an experiment";
+  EXPECT_FALSE(fs::exists(out / "ensemble" / "run-02" / "run.json")) << "no run starts after the signal";
+  const std::string status = slurp(first);
+  EXPECT_TRUE(status.find("\"stopped\"") != std::string::npos || status.find("\"finished\"") != std::string::npos)
+      << status;
+
+  ASSERT_NO_THROW(run_paper("fig2", true, out, 1));
+  for (const char* f : {"run-01/series.csv", "run-02/series.csv", "mean/series.csv", "mean/profiles.csv"})
+    EXPECT_EQ(slurp(out / "ensemble" / f), slurp(ref / "ensemble" / f)) << f;
+  EXPECT_TRUE(fs::exists(out / "figures" / "fig2.png"));
+  fs::remove_all(ref);
+  fs::remove_all(out);
+  fs::remove(err);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllFigures, PaperTiny, ::testing::ValuesIn(paper_experiment_names()),

@@ -274,7 +274,11 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
   std::this_thread::sleep_for(random_wait(rng, 0.25));
   ::kill(pid, SIGINT);
   int code = wait_code(pid);
-  EXPECT_EQ(code, 0) << slurp(tmp("chunks.err"));
+  // Not a success (exit 1): a script chaining commands must not plot half a run. The
+  // message says how to carry on.
+  EXPECT_EQ(code, 1) << slurp(tmp("chunks.err"));
+  EXPECT_NE(slurp(tmp("chunks.err")).find("granseg resume " + d.string()), std::string::npos)
+      << slurp(tmp("chunks.err"));
   ASSERT_EQ(status_of(d), "stopped") << slurp(d / "run.json");
   EXPECT_NE(slurp(d / "run.json").find("signal 2"), std::string::npos);
   double done = cycles_done(d);
@@ -301,9 +305,9 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
   while (fs::last_write_time(ck) == before && alive(pid)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ::kill(pid, SIGTERM);
   code = wait_code(pid);
-  EXPECT_EQ(code, 0) << slurp(tmp("chunks.err"));
   const std::string st = status_of(d);
   EXPECT_TRUE(st == "stopped" || st == "finished") << st;
+  EXPECT_EQ(code, st == "stopped" ? 1 : 0) << st << ": " << slurp(tmp("chunks.err"));
 
   // 4. To the planned end.
   const Proc p = run(resume_args(d, 1));

@@ -1,15 +1,19 @@
 #include <fmt/format.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <map>
 
 #include "app/commands.hpp"
+#include "app/stop_signal.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
+#include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
 
 extern char** environ;
@@ -120,17 +124,36 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
                              "--threads", std::to_string(threads), "--quiet"});
     running[spawn_process(args)] = next++;
   };
-  while (next < runs || !running.empty()) {
-    while (next < runs && static_cast<int>(running.size()) < jobs) start_one();
+  // SIGINT / SIGTERM: no new runs; the ones going get the signal and checkpoint.
+  StopSignalGuard guard;
+  int stop = 0, stopped = 0;
+  while (true) {
+    if (stop == 0 && stop_signal() != 0) {
+      stop = stop_signal();
+      for (const auto& [pid, k] : running) ::kill(pid, stop);
+    }
+    while (stop == 0 && next < runs && static_cast<int>(running.size()) < jobs) start_one();
+    if (running.empty()) break;
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) break;
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
     const int k = running[pid];
     running.erase(pid);
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    if (!ok) ++failed;
-    if (!quiet) fmt::print(stderr, "ensemble: run {} of {} {}\n", k + 1, runs, ok ? "finished" : "FAILED");
+    const bool halted = !ok && read_run_status(run_dirs[static_cast<std::size_t>(k)] / "run.json") == "stopped";
+    if (halted) ++stopped;
+    else if (!ok) ++failed;
+    if (!quiet)
+      fmt::print(stderr, "ensemble: run {} of {} {}\n", k + 1, runs,
+                 ok ? "finished" : halted ? "stopped at its checkpoint" : "FAILED");
   }
+  if (stop != 0 || stopped > 0)
+    throw StoppedError(fmt::format("ensemble: stopped by a signal with {} of {} runs started ({} stopped at their "
+                                   "checkpoints: `granseg resume {}/run-NN` carries each on); no mean written",
+                                   next, runs, stopped, dir.string()));
   if (failed > 0) throw OutputError(fmt::format("ensemble: {} of {} runs failed (see their run.json)", failed, runs));
   average_runs(run_dirs, dir / "mean");
 }

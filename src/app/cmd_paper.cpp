@@ -3,11 +3,13 @@
 // OUT/figures/ and writes OUT/README.md with the commands, wall times and key numbers.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -19,6 +21,7 @@
 
 #include "app/commands.hpp"
 #include "app/paper_experiments.hpp"
+#include "app/stop_signal.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
@@ -89,6 +92,7 @@ struct Task {
   double wall = 0;
   double cpu = 0;  // user + system time of the run's process(es), over every invocation
   int code = -1;   // exit code; -1 not run
+  bool stopped = false;  // stopped by a signal, checkpointed: resumed next time
   bool reused = false;  // finished by an earlier invocation: not run again
 };
 
@@ -138,14 +142,28 @@ void write_times(const fs::path& file, const RunTimes& t) {
 
 // Runs every task not already finished, `jobs` at a time, as separate granseg
 // processes; each one's wall and CPU time is added to `times` (saved after each).
-void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, const fs::path& out,
-              RunTimes& times) {
+// A SIGINT or SIGTERM to this process, or a run that stopped on one, stops the
+// experiment: no new runs start, the signal is passed on to the runs still going
+// (each finishes its step and checkpoints), and the pool returns once they are all
+// gone. Returns the signal that stopped it (0: every run ended by itself).
+int run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, const fs::path& out,
+             RunTimes& times) {
+  StopSignalGuard guard;
   std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
   std::size_t next = 0, done = 0;
+  int stop = 0;          // the signal that stops the experiment
+  bool forwarded = false;
   const std::size_t todo = static_cast<std::size_t>(
       std::count_if(tasks.begin(), tasks.end(), [](const Task& t) { return !t.reused; }));
-  while (next < tasks.size() || !running.empty()) {
-    while (next < tasks.size() && static_cast<int>(running.size()) < jobs) {
+  auto pass_on = [&] {
+    if (stop == 0 || forwarded) return;
+    for (const auto& [pid, task] : running) ::kill(pid, stop);
+    forwarded = true;
+  };
+  while (true) {
+    if (stop == 0) stop = stop_signal();
+    pass_on();
+    while (stop == 0 && next < tasks.size() && static_cast<int>(running.size()) < jobs) {
       if (!tasks[next].reused) running[spawn_process(tasks[next].args)] = {next, Clock::now()};
       ++next;
     }
@@ -153,7 +171,10 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, con
     int status = 0;
     rusage ru{};
     const pid_t pid = wait4(-1, &status, 0, &ru);
-    if (pid < 0) break;
+    if (pid < 0) {
+      if (errno == EINTR) continue;  // a signal: passed on at the top of the loop
+      break;
+    }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     Task& t = tasks[it->second.first];
@@ -163,8 +184,15 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, con
     t.code = wait_code(status);
     running.erase(it);
     ++done;
+    // A run stopped by a signal (sent to it alone, or to the whole process group by
+    // Ctrl-C) has a checkpoint: the next invocation resumes it.
+    t.stopped = t.code != 0 && read_run_status(t.dir / "run.json") == "stopped";
+    if (t.stopped && stop == 0) stop = SIGTERM;
     fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, done, todo, t.dir.string(),
-               t.code == 0 ? "finished" : fmt::format("FAILED (exit {})", t.code), t.wall, t.cpu);
+               t.code == 0  ? "finished"
+               : t.stopped ? "stopped at its checkpoint"
+                           : fmt::format("FAILED (exit {})", t.code),
+               t.wall, t.cpu);
     auto& [wall, cpu] = times[t.key];
     wall += t.wall;
     cpu += t.cpu;
@@ -172,6 +200,7 @@ void run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, con
     t.cpu = cpu;
     write_times(out / "times.csv", times);
   }
+  return stop;
 }
 
 
@@ -398,7 +427,24 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
              figure, scale_name(scale), tasks.size(), reused, resumed, concurrent, threads, out.string());
 
   const auto t0 = Clock::now();
-  run_pool(tasks, jobs, figure, out, times);
+  if (const int sig = run_pool(tasks, jobs, figure, out, times); sig != 0) {
+    // Nothing is averaged or drawn from an unfinished experiment; the README says where it stands.
+    std::size_t finished = 0, stopped = 0, failed = 0;
+    for (const auto& t : tasks) {
+      if (t.code == 0) ++finished;
+      else if (t.stopped) ++stopped;
+      else if (t.code > 0) ++failed;
+    }
+    const std::size_t waiting = tasks.size() - finished - stopped - failed;
+    const std::string where = fmt::format(
+        "stopped by signal {}: {} of {} runs finished, {} stopped at their checkpoints, {} failed, {} not started",
+        sig, finished, tasks.size(), stopped, failed, waiting);
+    write_file_atomic(out / "README.md",
+                      fmt::format("# granseg paper {}{}: not finished\n\n{} ({}). Run the same command again to carry "
+                                  "on: finished runs are kept and stopped ones resume from their checkpoints.\n",
+                                  figure, scale == PaperScale::full ? "" : " --quick", where, iso_time_now()));
+    throw StoppedError(fmt::format("paper {}: {}; run the same command again to carry on", figure, where));
+  }
   const double run_wall = seconds_since(t0);
 
   std::vector<VariantResult> results(e.variants.size());

@@ -5,13 +5,12 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
 #include <memory>
 
 #include "app/build_info.hpp"
+#include "app/stop_signal.hpp"
 #include "engine/engine.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
@@ -31,21 +30,6 @@ namespace granseg {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<int> g_stop_signal{0};
-extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
-
-struct SignalGuard {
-  SignalGuard() {
-    g_stop_signal.store(0);
-    std::signal(SIGINT, on_stop_signal);
-    std::signal(SIGTERM, on_stop_signal);
-  }
-  ~SignalGuard() {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-  }
-};
 
 // Steps between events of an output written every `cycles` cycles.
 std::int64_t period_steps(const Config& c, double cycles) {
@@ -256,23 +240,23 @@ class Driver {
   double cycle_of(std::int64_t step) const { return static_cast<double>(step) / derived_.steps_per_cycle; }
 
   void run_loop(bool outputs_at_start) {
-    SignalGuard guard;
     auto& s = engine_->state();
     const auto t_start = std::chrono::steady_clock::now();
     auto t_last = t_start;
     const std::int64_t first = s.step;
+    std::string stopped_by;  // set when a signal ended the loop
     try {
       if (outputs_at_start) outputs(s.step);
       while (s.step < stop_step_) {
         engine_->step();
         if (separator()) separator_step(s.step);
         if (s.step >= 0) outputs(s.step);
-        if (g_stop_signal.load() != 0) {
+        if (stop_signal() != 0) {
           checkpoint();
-          set_status("stopped", fmt::format("stopped by signal {} at cycle {}", g_stop_signal.load(),
-                                            cycle_of(s.step)));
+          stopped_by = fmt::format("stopped by signal {} at cycle {}", stop_signal(), cycle_of(s.step));
+          set_status("stopped", stopped_by);
           finish_progress();
-          return;
+          break;
         }
         const auto now = std::chrono::steady_clock::now();
         if (now - t_last > std::chrono::seconds(1)) {
@@ -280,13 +264,17 @@ class Driver {
           progress(first, std::chrono::duration<double>(now - t_start).count());
         }
       }
-      if (s.step <= 0 || s.step % p_ckpt_ != 0) checkpoint();
-      finish_progress();
-      if (s.step < end_step_)
-        set_status("stopped", fmt::format("stopped at cycle {} as resume --cycles asked; the run is planned "
-                                          "to cycle {}", cycle_of(s.step), cfg_.run.cycles));
-      else
-        set_status("finished", "");
+      if (!stopped_by.empty()) {
+        // Thrown outside this try: the run did not fail, run.json already says "stopped".
+      } else {
+        if (s.step <= 0 || s.step % p_ckpt_ != 0) checkpoint();
+        finish_progress();
+        if (s.step < end_step_)
+          set_status("stopped", fmt::format("stopped at cycle {} as resume --cycles asked; the run is planned "
+                                            "to cycle {}", cycle_of(s.step), cfg_.run.cycles));
+        else
+          set_status("finished", "");
+      }
     } catch (const InputError& e) {
       finish_progress();
       try { set_status("failed", e.what()); } catch (...) {}
@@ -300,6 +288,10 @@ class Driver {
       try { set_status("failed", e.what()); } catch (...) {}
       throw;
     }
+    // Not a success: a script that chains commands must not go on to plot half a run.
+    if (!stopped_by.empty())
+      throw StoppedError(fmt::format("{}: {}; checkpointed, `granseg resume {}` carries on", dir_.string(),
+                                     stopped_by, dir_.string()));
   }
 
   void outputs(std::int64_t step) {
@@ -460,13 +452,18 @@ int set_threads(int requested) {
   return n;
 }
 
+// The stop-signal guard goes up before the state is built (which takes a while for a
+// large bed), so a signal at any moment after run.json says "running" ends in a
+// checkpoint and "stopped", never in a run.json that says "running" for a dead run.
 void run_simulation(const Config& cfg, const RunOptions& options) {
+  StopSignalGuard guard;
   set_threads(options.threads > 0 ? options.threads : cfg.run.threads);
   if (cfg.system.dimension == 2) Driver<2>(cfg, options.out, options).start_fresh();
   else Driver<3>(cfg, options.out, options).start_fresh();
 }
 
 void resume_simulation(const fs::path& dir, std::optional<double> more_cycles, const RunOptions& options) {
+  StopSignalGuard guard;
   const fs::path file = dir / "checkpoint" / "state.bin";
   if (!fs::exists(file)) throw InputError(fmt::format("{}: no checkpoint to resume from", file.string()));
   if (more_cycles && !(std::isfinite(*more_cycles) && *more_cycles > 0))

@@ -21,4 +21,10 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A run stopped by SIGINT or SIGTERM after writing its checkpoint (run.json says
+// "stopped"; `granseg resume` carries on). Not a success: exit code 1.
+struct StoppedError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace granseg
