@@ -44,7 +44,13 @@ for fig in "${figs[@]}"; do
   # runs use one thread each and are not affected.
   env=()
   [[ $fig == fig5 && -z ${OMP_WAIT_POLICY:-} ]] && env=(OMP_WAIT_POLICY=PASSIVE)
-  if ! env "${env[@]}" "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out"; then
+  code=0
+  env "${env[@]}" "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out" || code=$?
+  if (( code > 128 )); then
+    # Stopped by a signal (its runs checkpointed): stop here too; the same command resumes.
+    echo "== granseg paper $fig stopped by signal $((code - 128)); run this script again to carry on" >&2
+    exit "$code"
+  elif (( code != 0 )); then
     echo "== granseg paper $fig failed (see $out/README.md); going on with the rest" >&2
     status=1
   fi

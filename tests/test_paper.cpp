@@ -226,7 +226,7 @@ TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
 
 // SIGTERM to `granseg paper` (as a batch system sends it) stops the experiment: the
 // run going gets the signal and checkpoints, no new run starts, nothing is averaged or
-// drawn, the exit code says it did not finish. The same command again finishes it
+// drawn, and it ends by the signal. The same command again finishes it
 // with the bits of an uninterrupted experiment.
 TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
   const fs::path ref = fs::temp_directory_path() / "granseg-paper-test-signal-ref";
@@ -256,8 +256,8 @@ TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
   ::kill(pid, SIGTERM);
   int st = 0;
   while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
-  ASSERT_TRUE(WIFEXITED(st)) << "killed by the signal instead of stopping: " << slurp(err);
-  EXPECT_EQ(WEXITSTATUS(st), 1) << slurp(err);
+  // It ends by the signal, but only after saying where the experiment stands.
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << slurp(err);
   EXPECT_NE(slurp(err).find("stopped by signal 15"), std::string::npos) << slurp(err);
   EXPECT_NE(slurp(err).find("run the same command again"), std::string::npos) << slurp(err);
   EXPECT_NE(slurp(out / "README.md").find("not finished"), std::string::npos) << slurp(out / "README.md");

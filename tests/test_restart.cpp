@@ -274,9 +274,9 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
   std::this_thread::sleep_for(random_wait(rng, 0.25));
   ::kill(pid, SIGINT);
   int code = wait_code(pid);
-  // Not a success (exit 1): a script chaining commands must not plot half a run. The
-  // message says how to carry on.
-  EXPECT_EQ(code, 1) << slurp(tmp("chunks.err"));
+  // Not a success: once checkpointed the run ends by the signal it caught (as a shell
+  // expects, so a loop over runs stops at Ctrl-C). The message says how to carry on.
+  EXPECT_EQ(code, 128 + SIGINT) << slurp(tmp("chunks.err"));
   EXPECT_NE(slurp(tmp("chunks.err")).find("granseg resume " + d.string()), std::string::npos)
       << slurp(tmp("chunks.err"));
   ASSERT_EQ(status_of(d), "stopped") << slurp(d / "run.json");
@@ -307,7 +307,7 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
   code = wait_code(pid);
   const std::string st = status_of(d);
   EXPECT_TRUE(st == "stopped" || st == "finished") << st;
-  EXPECT_EQ(code, st == "stopped" ? 1 : 0) << st << ": " << slurp(tmp("chunks.err"));
+  EXPECT_EQ(code, st == "stopped" ? 128 + SIGTERM : 0) << st << ": " << slurp(tmp("chunks.err"));
 
   // 4. To the planned end.
   const Proc p = run(resume_args(d, 1));

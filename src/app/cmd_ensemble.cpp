@@ -153,7 +153,8 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
   if (stop != 0 || stopped > 0)
     throw StoppedError(fmt::format("ensemble: stopped by a signal with {} of {} runs started ({} stopped at their "
                                    "checkpoints: `granseg resume {}/run-NN` carries each on); no mean written",
-                                   next, runs, stopped, dir.string()));
+                                   next, runs, stopped, dir.string()),
+                       stop != 0 ? stop : SIGTERM);
   if (failed > 0) throw OutputError(fmt::format("ensemble: {} of {} runs failed (see their run.json)", failed, runs));
   average_runs(run_dirs, dir / "mean");
 }

@@ -443,7 +443,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
                       fmt::format("# granseg paper {}{}: not finished\n\n{} ({}). Run the same command again to carry "
                                   "on: finished runs are kept and stopped ones resume from their checkpoints.\n",
                                   figure, scale == PaperScale::full ? "" : " --quick", where, iso_time_now()));
-    throw StoppedError(fmt::format("paper {}: {}; run the same command again to carry on", figure, where));
+    throw StoppedError(fmt::format("paper {}: {}; run the same command again to carry on", figure, where), sig);
   }
   const double run_wall = seconds_since(t0);
 

@@ -1,8 +1,11 @@
 // granseg: the command line. Parses arguments and hands each subcommand to its
-// function; maps errors to the contract's exit codes (2 bad input, 3 unstable, 1 other).
+// function; maps errors to the contract's exit codes (2 bad input, 3 unstable, 1 other);
+// work stopped by SIGINT/SIGTERM ends by that signal once its checkpoints are written.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <csignal>
+#include <cstdio>
 #include <optional>
 
 #include "app/bench.hpp"
@@ -167,6 +170,12 @@ int main(int argc, char** argv) {
     } else if (*ensemble) {
       run_ensemble(config, sets, runs, jobs, out.empty() ? fs::path("runs/ensemble") : fs::path(out), quiet, threads);
     }
+  } catch (const StoppedError& e) {
+    fmt::print(stderr, "granseg: {}\n", e.what());
+    std::fflush(stderr);
+    std::signal(e.signal_number, SIG_DFL);
+    std::raise(e.signal_number);
+    return 1;  // only if the signal did not end the process
   } catch (const InputError& e) {
     fmt::print(stderr, "granseg: {}\n", e.what());
     return 2;

@@ -291,7 +291,8 @@ class Driver {
     // Not a success: a script that chains commands must not go on to plot half a run.
     if (!stopped_by.empty())
       throw StoppedError(fmt::format("{}: {}; checkpointed, `granseg resume {}` carries on", dir_.string(),
-                                     stopped_by, dir_.string()));
+                                     stopped_by, dir_.string()),
+                         stop_signal());
   }
 
   void outputs(std::int64_t step) {

@@ -21,10 +21,13 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A run stopped by SIGINT or SIGTERM after writing its checkpoint (run.json says
-// "stopped"; `granseg resume` carries on). Not a success: exit code 1.
+// Work stopped by SIGINT or SIGTERM after writing its checkpoints (run.json says
+// "stopped"; `granseg resume` or the same `paper` command carries on). The app prints
+// the message and then ends by that same signal, as a shell expects of a program that
+// caught it to clean up: a script looping over runs stops at Ctrl-C instead of going on.
 struct StoppedError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  StoppedError(const std::string& what, int sig) : std::runtime_error(what), signal_number(sig) {}
+  int signal_number;
 };
 
 }  // namespace granseg
