@@ -1,6 +1,7 @@
 #include "engine/engine.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -167,7 +168,7 @@ Engine<D>::Engine(EngineParams<D> params, State<D> state, bool forces_valid)
 template <int D>
 std::pair<double, double> Engine<D>::list_sizes() const {
   double g = 0, b = 0;
-  for (auto c : grain_count_) g += c;
+  if (!grain_start_.empty()) g = grain_start_.back();
   for (auto c : base_count_) b += c;
   const double n = static_cast<double>(std::max<std::size_t>(1, state_.size()));
   return {g / n, b / n};
@@ -350,64 +351,74 @@ void Engine<D>::rebuild_grain_lists() {
   grain_ref_ = s.pos;
   const double cf = cutoff_factor(p_.law);
   const auto& box = p_.container;
-  while (true) {
-    const auto cap = static_cast<std::size_t>(grain_cap_);
-    grain_count_.assign(n, 0);
-    grain_nbr_.resize(n * cap);
-    bool overflow = false;
-    const std::int64_t nn = static_cast<std::int64_t>(n);
-    const double skin = p_.skin;
-    const auto grid = grain_grid_.view();
-    with_min_image(box, [&](const auto sep) {
-#pragma omp parallel reduction(|| : overflow) firstprivate(cap, nn, skin, cf, grid, sep)
+  const std::int64_t nn = static_cast<std::int64_t>(n);
+  const double skin = p_.skin;
+  const auto grid = grain_grid_.view();
+  // Compressed rows: each thread scans its block of grains (schedule(static): one
+  // contiguous block per thread) into its own buffer, then copies it to its place in
+  // grain_nbr_ once the row lengths are known. The rows are the same whatever the
+  // thread count, and the arrays stay as small as the lists (fixed-width rows, sized
+  // for the fullest one, made the 3D paper bed's pair buffers 9x larger than needed).
+  grain_start_.assign(n + 1, 0);
+  scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  with_min_image(box, [&](const auto sep) {
+#pragma omp parallel firstprivate(nn, skin, cf, grid, sep)
     {
       const Vec<D>* const pos = s.pos.data();
       const double* const diam = s.diameter.data();
-      std::uint32_t* const nbr = grain_nbr_.data();
-      std::uint32_t* const counts = grain_count_.data();
-#pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < nn; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      std::uint32_t* row = nbr + i * cap;
-      std::uint32_t count = 0;
-      const Vec<D> ri = pos[i];
-      const double di = diam[i];
-      const std::uint32_t c = grid.cell_of_item(i);
-      for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn) {
-        const std::uint32_t* const last = grid.end(*cn);
-        for (auto* pj = grid.begin(*cn); pj != last; ++pj) {
-          const std::uint32_t j = *pj;
-          if (j <= i) continue;
-          const double reach = cf * 0.5 * (di + diam[j]) + skin;
-          if (norm2(sep(ri, pos[j])) >= reach * reach) continue;
-          if (count == cap) { overflow = true; break; }
-          row[count++] = j;
+      std::uint32_t* const start = grain_start_.data();
+      // The thread's buffer lives on its own stack while it grows (no false sharing
+      // of vector headers); its capacity is kept for the next build.
+      std::vector<std::uint32_t> mine;
+      mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
+      mine.clear();
+      std::int64_t first_row = -1;
+#pragma omp for schedule(static) nowait
+      for (std::int64_t ii = 0; ii < nn; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        if (first_row < 0) first_row = ii;
+        const std::size_t row = mine.size();
+        const Vec<D> ri = pos[i];
+        const double di = diam[i];
+        const std::uint32_t c = grid.cell_of_item(i);
+        for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn) {
+          const std::uint32_t* const last = grid.end(*cn);
+          for (auto* pj = grid.begin(*cn); pj != last; ++pj) {
+            const std::uint32_t j = *pj;
+            if (j <= i) continue;
+            const double reach = cf * 0.5 * (di + diam[j]) + skin;
+            if (norm2(sep(ri, pos[j])) >= reach * reach) continue;
+            mine.push_back(j);
+          }
         }
+        // Sorted by partner: the force sum then has one order whichever list it came
+        // from (after a restart the lists are rebuilt from scratch).
+        std::sort(mine.begin() + static_cast<std::ptrdiff_t>(row), mine.end());
+        start[i + 1] = static_cast<std::uint32_t>(mine.size() - row);
       }
-      // Sorted by partner: the force sum then has one order whichever list it came
-      // from (after a restart the lists are rebuilt from scratch).
-      std::sort(row, row + count);
-      counts[i] = count;
+#pragma omp barrier
+#pragma omp single
+      {
+        for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+        grain_nbr_.resize(start[n]);
+      }
+      if (first_row >= 0)
+        std::copy(mine.begin(), mine.end(), grain_nbr_.begin() + start[static_cast<std::size_t>(first_row)]);
+      mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
     }
-    }
-    });
-    if (!overflow) break;
-    grain_cap_ *= 2;
-  }
+  });
   // The transpose: for each grain, the pairs in which it is the higher partner, in
   // ascending order of the lower one (rows are visited in ascending i).
-  const auto cap = static_cast<std::size_t>(grain_cap_);
+  const std::size_t pairs = grain_start_[n];
   lower_start_.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = 0; k < grain_count_[i]; ++k) ++lower_start_[grain_nbr_[i * cap + k] + 1];
+  for (std::size_t p = 0; p < pairs; ++p) ++lower_start_[grain_nbr_[p] + 1];
   for (std::size_t i = 0; i < n; ++i) lower_start_[i + 1] += lower_start_[i];
-  lower_pair_.resize(lower_start_[n]);
+  lower_pair_.resize(pairs);
   std::vector<std::uint32_t> fill(lower_start_.begin(), lower_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = 0; k < grain_count_[i]; ++k)
-      lower_pair_[fill[grain_nbr_[i * cap + k]]++] = static_cast<std::uint32_t>(i * cap + k);
-  pair_force_.resize(n * cap);
-  pair_torque_.resize(n * cap);
+    for (std::uint32_t p = grain_start_[i]; p < grain_start_[i + 1]; ++p) lower_pair_[fill[grain_nbr_[p]]++] = p;
+  pair_force_.resize(pairs);
+  pair_torque_.resize(pairs);
   ++timings_.grain_rebuilds;
 }
 
@@ -489,13 +500,12 @@ void Engine<D>::forces() {
   const auto& base = p_.base;
   const double drag = settle_drag_now();
   const double h = 0.5 * p_.dt;
-  const auto gcap = static_cast<std::size_t>(grain_cap_);
   const auto bcap = static_cast<std::size_t>(base_cap_);
   double overlap = 0;
   // Everything the loops read is private to each thread (firstprivate, and the array
   // pointers below), so no use goes through the closure or OpenMP's shared block.
   auto kernel = [&](const auto law, const auto map, const auto sep) {
-#pragma omp parallel reduction(max : overlap) firstprivate(n, zb, vb, cf, damp, drag, h, gcap, bcap, law, map, sep)
+#pragma omp parallel reduction(max : overlap) firstprivate(n, zb, vb, cf, damp, drag, h, bcap, law, map, sep)
     {
       // Raw array pointers, read once.
       const Vec<D>* const pos = s.pos.data();
@@ -506,7 +516,7 @@ void Engine<D>::forces() {
       const double* const inv_inertia = s.inv_inertia.data();
       Vec<D>* const force = s.force.data();
       Spin<D>* const torque = s.torque.data();
-      const std::uint32_t* const g_count = grain_count_.data();
+      const std::uint32_t* const g_start = grain_start_.data();
       const std::uint32_t* const g_nbr = grain_nbr_.data();
       const std::uint32_t* const lo_start = lower_start_.data();
       const std::uint32_t* const lo_pair = lower_pair_.data();
@@ -527,10 +537,8 @@ void Engine<D>::forces() {
         const Vec<D> vi = vel[i];
         const double di = diam[i];
         const Spin<D> wi = spin[i] * di;
-        const std::size_t base_p = i * gcap;
-        const std::uint32_t count = g_count[i];
-        for (std::uint32_t k = 0; k < count; ++k) {
-          const std::size_t p = base_p + k;
+        const std::uint32_t row_end = g_start[i + 1];
+        for (std::uint32_t p = g_start[i]; p < row_end; ++p) {
           const std::uint32_t j = g_nbr[p];
           const Vec<D> d = sep(ri, pos[j]);
           const double sigma = 0.5 * (di + diam[j]);
@@ -564,10 +572,8 @@ void Engine<D>::forces() {
           f -= pf[p];
           tq += pt[p] * di;
         }
-        const std::size_t base_p = i * gcap;
-        const std::uint32_t count = g_count[i];
-        for (std::uint32_t k = 0; k < count; ++k) {
-          const std::size_t p = base_p + k;
+        const std::uint32_t row_end = g_start[i + 1];
+        for (std::uint32_t p = g_start[i]; p < row_end; ++p) {
           f += pf[p];
           tq += pt[p] * di;
         }
@@ -610,12 +616,11 @@ template <int D>
 void Engine<D>::report_overlap() const {
   // Find the worst contact again (rare, so a plain loop over the lists).
   const auto& s = state_;
-  const auto cap = static_cast<std::size_t>(grain_cap_);
   double worst = -1;
   std::string who;
   for (std::size_t i = 0; i < s.size(); ++i)
-    for (std::uint32_t k = 0; k < grain_count_[i]; ++k) {
-      const std::uint32_t j = grain_nbr_[i * cap + k];
+    for (std::uint32_t p = grain_start_[i]; p < grain_start_[i + 1]; ++p) {
+      const std::uint32_t j = grain_nbr_[p];
       const double sigma = 0.5 * (s.diameter[i] + s.diameter[j]);
       const double ov = 1.0 - norm(p_.container.separation(s.pos[i], s.pos[j])) / sigma;
       if (ov > worst) { worst = ov; who = fmt::format("grains id {} and id {}", s.id[i], s.id[j]); }
