@@ -224,6 +224,13 @@ void Engine<D>::kick_and_drift() {
   // changed by at most its diagonal, however far the bed has moved as a whole (the
   // base throws it up and catches it every cycle).
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
+  // from a guess of the bed's common motion it is tighter than twice the largest
+  // displacement (the base throws the bed up and catches it every cycle) and than the
+  // box's diagonal (the fastest grains along each axis are seldom one grain).
+  Vec<D> centre{};
+  for (int a = 0; a < D; ++a) centre[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
+  double dc = 0;  // largest squared displacement from the guess
   double db = 0;
   std::int64_t first_bad = n;
   int any_exit = 0;
@@ -231,8 +238,8 @@ void Engine<D>::kick_and_drift() {
   const bool openings = !box.openings.empty();
   if (openings) exit_of_.assign(s.size(), -1);
   with_min_image(box, [&](const auto sep) {
-#pragma omp parallel reduction(max : dg, db, any_exit, hi[:3]) reduction(min : first_bad, lo[:3]) \
-    firstprivate(h, dt, zb_next, n, have_refs, ztop, zfloor, sep)
+#pragma omp parallel reduction(max : dg, dc, db, any_exit, hi[:3]) reduction(min : first_bad, lo[:3]) \
+    firstprivate(h, dt, zb_next, n, have_refs, ztop, zfloor, sep, centre)
   {
     // Raw array pointers, private to the thread (as in forces()).
     Vec<D>* const pos = s.pos.data();
@@ -263,6 +270,7 @@ void Engine<D>::kick_and_drift() {
     if (have_refs) {
       const Vec<D> moved = sep(pos[i], gref[i]);
       dg = std::max(dg, norm2(moved));
+      dc = std::max(dc, norm2(moved - centre));
       for (int a = 0; a < D; ++a) {
         lo[a] = std::min(lo[a], moved[a]);
         hi[a] = std::max(hi[a], moved[a]);
@@ -278,7 +286,11 @@ void Engine<D>::kick_and_drift() {
   // and the diagonal of the displacements' box); the smaller one counts.
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
-  grain_drift_ = std::min(2.0 * std::sqrt(dg), std::sqrt(spread2));
+  grain_drift_ = std::min({2.0 * std::sqrt(dg), 2.0 * std::sqrt(dc), std::sqrt(spread2)});
+  for (int a = 0; a < D; ++a) {
+    drift_centre_prev_[a] = drift_centre_[a];
+    drift_centre_[a] = 0.5 * (lo[a] + hi[a]);
+  }
   max_disp2_base_ = db;
   if (first_bad < n || !std::isfinite(grain_drift_) || !std::isfinite(db)) report_bad_state();
   if (any_exit) remove_exited();
@@ -349,6 +361,7 @@ void Engine<D>::rebuild_grain_lists() {
   const std::size_t n = s.size();
   grain_grid_.bin(n, [&](std::size_t i) { return s.pos[i]; });
   grain_ref_ = s.pos;
+  for (int a = 0; a < 3; ++a) drift_centre_[a] = drift_centre_prev_[a] = 0;
   const double cf = cutoff_factor(p_.law);
   const auto& box = p_.container;
   const std::int64_t nn = static_cast<std::int64_t>(n);
@@ -383,9 +396,15 @@ void Engine<D>::rebuild_grain_lists() {
         const std::uint32_t c = grid.cell_of_item(i);
         for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn) {
           const std::uint32_t* const last = grid.end(*cn);
-          for (auto* pj = grid.begin(*cn); pj != last; ++pj) {
+          // A cell lists its grains in increasing index, and the spatial sort numbers
+          // the grains cell by cell: most cells hold only lower indices (skipped with
+          // one test) or only higher ones (no test per candidate, which would go either
+          // way and mispredict).
+          const std::uint32_t* pj = grid.begin(*cn);
+          if (pj == last || last[-1] <= i) continue;
+          while (*pj <= i) ++pj;
+          for (; pj != last; ++pj) {
             const std::uint32_t j = *pj;
-            if (j <= i) continue;
             const double reach = cf * 0.5 * (di + diam[j]) + skin;
             if (norm2(sep(ri, pos[j])) >= reach * reach) continue;
             mine.push_back(j);

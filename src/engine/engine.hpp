@@ -123,6 +123,9 @@ class Engine {
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
   double grain_drift_ = 0;     // bound on how much closer any pair has come since the build
+  // Guess of the bed's common displacement since the build (extrapolated from the
+  // centres of the last two steps' displacement boxes): the drift bound measures from it.
+  double drift_centre_[3] = {0, 0, 0}, drift_centre_prev_[3] = {0, 0, 0};
   double max_disp2_base_ = 0;  // largest (base-frame displacement / slack)^2
   bool lists_valid_ = false;
   double max_overlap_ = 0;
