@@ -322,6 +322,28 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
   expect_same_outputs(ref20(), d);
 }
 
+// SIGTERM to `granseg ensemble`: the run going gets it and checkpoints, no further run
+// starts, no mean is written, and the ensemble ends by the signal; the stopped run then
+// resumes to the outputs of a run made in one go.
+TEST_F(Restart, SigtermToAnEnsembleStopsItsRunsAtTheirCheckpoints) {
+  const fs::path d = tmp("ens");
+  std::vector<std::string> args{GRANSEG_BINARY, "ensemble", "--runs", "3", "--jobs", "1", "--threads", "1", "--out",
+                                d.string()};
+  args.insert(args.end(), small_system().begin(), small_system().end());
+  const pid_t pid = spawn(args, tmp("ens.out"), tmp("ens.err"));
+  const fs::path first = d / "run-01";
+  ASSERT_TRUE(wait_for_file(first / "checkpoint" / "state.bin", pid));
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_code(pid), 128 + SIGTERM) << slurp(tmp("ens.err"));
+  EXPECT_EQ(status_of(first), "stopped") << slurp(first / "run.json");
+  EXPECT_NE(slurp(tmp("ens.err")).find("no mean written"), std::string::npos) << slurp(tmp("ens.err"));
+  EXPECT_FALSE(fs::exists(d / "run-02")) << "a run started after the signal";
+  EXPECT_FALSE(fs::exists(d / "mean"));
+  const Proc p = run(resume_args(first, 1));
+  ASSERT_EQ(p.code, 0) << p.err;
+  expect_same_outputs(ref20(), first);
+}
+
 TEST_F(Restart, SigkillAtRandomMomentsThenResume) {
   const std::uint32_t seed = random_seed();
   SCOPED_TRACE("GRANSEG_TEST_SEED=" + std::to_string(seed));
