@@ -282,8 +282,9 @@ void Engine<D>::kick_and_drift() {
   }
   }
   });
-  // Two bounds on how much closer any pair can have come (twice the largest displacement,
-  // and the diagonal of the displacements' box); the smaller one counts.
+  // Three bounds on how much closer any pair can have come (twice the largest displacement,
+  // twice the largest one from the guess, the diagonal of the displacements' box); the
+  // smallest counts. The rebuild only depends on them for its timing, never the forces.
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
   grain_drift_ = std::min({2.0 * std::sqrt(dg), 2.0 * std::sqrt(dc), std::sqrt(spread2)});
