@@ -9,50 +9,58 @@
 # binary (build/granseg, or $GRANSEG when set), so rebuilding build/granseg meanwhile
 # does not break the runs in flight.
 set -euo pipefail
-cd "$(dirname "$0")/.."
 
-quick=()
-jobs=()
-figs=()
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --quick) quick=(--quick); shift ;;
-    --jobs) jobs=(--jobs "$2"); shift 2 ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
-    *) figs+=("$1"); shift ;;
-  esac
-done
-[[ ${#figs[@]} -gt 0 ]] || figs=(fig1 fig2 flow laws fig4 separator fig3 fig5)
+# One function, read whole before it runs: bash reads a script as it goes, so editing
+# this file during a day-long run would otherwise make the running copy execute garbage.
+main() {
+  cd "$(dirname "$0")/.."
 
-src="${GRANSEG:-build/granseg}"
-[[ -n "${GRANSEG:-}" || -x "$src" ]] || bash scripts/build.sh
-[[ -x "$src" ]] || { echo "reproduce-paper: $src is not an executable" >&2; exit 2; }
-mkdir -p runs/.bin
-bin="runs/.bin/granseg-$(sha1sum "$src" | cut -c1-12)"
-[[ -x "$bin" ]] || { cp "$src" "$bin.tmp" && mv "$bin.tmp" "$bin"; }
+  quick=()
+  jobs=()
+  figs=()
+  while [[ $# -gt 0 ]]; do
+    case "$1" in
+      --quick) quick=(--quick); shift ;;
+      --jobs) jobs=(--jobs "$2"); shift 2 ;;
+      -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+      *) figs+=("$1"); shift ;;
+    esac
+  done
+  [[ ${#figs[@]} -gt 0 ]] || figs=(fig1 fig2 flow laws fig4 separator fig3 fig5)
 
-status=0
-for fig in "${figs[@]}"; do
-  suffix=""
-  [[ ${#quick[@]} -gt 0 ]] && suffix="-quick"
-  out="runs/paper-$fig$suffix"
-  echo "== $(date -u +%FT%TZ) granseg paper $fig ${quick[*]} -> $out"
-  # The 3D cylinder is one run on every core. libgomp spins at its barriers by default,
-  # and multi-threaded runs sharing the 2 cores with other work were found about 10x
-  # slower (session 2); a passive wait should cost it little (a step takes tens of
-  # milliseconds there, a wake-up microseconds), but that is not measured yet. The 2D
-  # runs use one thread each and are not affected.
-  env=()
-  [[ $fig == fig5 && -z ${OMP_WAIT_POLICY:-} ]] && env=(OMP_WAIT_POLICY=PASSIVE)
-  code=0
-  env "${env[@]}" "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out" || code=$?
-  if (( code > 128 )); then
-    # Stopped by a signal (its runs checkpointed): stop here too; the same command resumes.
-    echo "== granseg paper $fig stopped by signal $((code - 128)); run this script again to carry on" >&2
-    exit "$code"
-  elif (( code != 0 )); then
-    echo "== granseg paper $fig failed (see $out/README.md); going on with the rest" >&2
-    status=1
-  fi
-done
-exit $status
+  src="${GRANSEG:-build/granseg}"
+  [[ -n "${GRANSEG:-}" || -x "$src" ]] || bash scripts/build.sh
+  [[ -x "$src" ]] || { echo "reproduce-paper: $src is not an executable" >&2; exit 2; }
+  mkdir -p runs/.bin
+  bin="runs/.bin/granseg-$(sha1sum "$src" | cut -c1-12)"
+  [[ -x "$bin" ]] || { cp "$src" "$bin.tmp" && mv "$bin.tmp" "$bin"; }
+
+  status=0
+  for fig in "${figs[@]}"; do
+    suffix=""
+    [[ ${#quick[@]} -gt 0 ]] && suffix="-quick"
+    out="runs/paper-$fig$suffix"
+    echo "== $(date -u +%FT%TZ) granseg paper $fig ${quick[*]} -> $out"
+    # The 3D cylinder is one run on every core. libgomp spins at its barriers by default,
+    # and multi-threaded runs sharing the 2 cores with other work were found about 10x
+    # slower (session 2); a passive wait should cost it little (a step takes tens of
+    # milliseconds there, a wake-up microseconds), but that is not measured yet. The 2D
+    # runs use one thread each and are not affected.
+    env=()
+    [[ $fig == fig5 && -z ${OMP_WAIT_POLICY:-} ]] && env=(OMP_WAIT_POLICY=PASSIVE)
+    code=0
+    env "${env[@]}" "$bin" paper "$fig" "${quick[@]}" "${jobs[@]}" --out "$out" || code=$?
+    if (( code > 128 )); then
+      # Stopped by a signal (its runs checkpointed): stop here too; the same command resumes.
+      echo "== granseg paper $fig stopped by signal $((code - 128)); run this script again to carry on" >&2
+      return "$code"
+    elif (( code != 0 )); then
+      echo "== granseg paper $fig failed (see $out/README.md); going on with the rest" >&2
+      status=1
+    fi
+  done
+  return $status
+}
+
+main "$@"
+exit $?
