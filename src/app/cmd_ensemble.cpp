@@ -1,15 +1,13 @@
 #include <fmt/format.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
 #include <map>
 
 #include "app/commands.hpp"
-#include "app/stop_signal.hpp"
+#include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
@@ -112,49 +110,33 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
                           : std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::min(jobs, runs));
   const std::string exe = self_executable().string();
   std::vector<fs::path> run_dirs;
-  std::map<pid_t, int> running;
-  int next = 0, failed = 0;
-  auto start_one = [&]() {
-    const fs::path rd = dir / fmt::format("run-{:02}", next + 1);
-    run_dirs.push_back(rd);
+  std::vector<std::vector<std::string>> commands;
+  for (int k = 0; k < runs; ++k) {
+    run_dirs.push_back(dir / fmt::format("run-{:02}", k + 1));
     std::vector<std::string> args{exe, "run"};
     if (!config_path.empty()) args.push_back(config_path);
     for (const auto& s : sets) { args.push_back("--set"); args.push_back(s); }
-    args.insert(args.end(), {"--out", rd.string(), "--seed", std::to_string(cfg.run.seed + static_cast<std::uint64_t>(next)),
-                             "--threads", std::to_string(threads), "--quiet"});
-    running[spawn_process(args)] = next++;
-  };
-  // SIGINT / SIGTERM: no new runs; the ones going get the signal and checkpoint.
-  StopSignalGuard guard;
-  int stop = 0, stopped = 0;
-  while (true) {
-    if (stop == 0 && stop_signal() != 0) {
-      stop = stop_signal();
-      for (const auto& [pid, k] : running) ::kill(pid, stop);
-    }
-    while (stop == 0 && next < runs && static_cast<int>(running.size()) < jobs) start_one();
-    if (running.empty()) break;
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    const int k = running[pid];
-    running.erase(pid);
-    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    const bool halted = !ok && read_run_status(run_dirs[static_cast<std::size_t>(k)] / "run.json") == "stopped";
+    args.insert(args.end(), {"--out", run_dirs.back().string(), "--seed",
+                             std::to_string(cfg.run.seed + static_cast<std::uint64_t>(k)), "--threads",
+                             std::to_string(threads), "--quiet"});
+    commands.push_back(std::move(args));
+  }
+  int failed = 0, stopped = 0, ended = 0;
+  const int stop = run_process_pool(commands, jobs, [&](std::size_t k, const ChildExit& e) {
+    ++ended;
+    const bool halted = e.code != 0 && read_run_status(run_dirs[k] / "run.json") == "stopped";
     if (halted) ++stopped;
-    else if (!ok) ++failed;
+    else if (e.code != 0) ++failed;
     if (!quiet)
       fmt::print(stderr, "ensemble: run {} of {} {}\n", k + 1, runs,
-                 ok ? "finished" : halted ? "stopped at its checkpoint" : "FAILED");
-  }
-  if (stop != 0 || stopped > 0)
-    throw StoppedError(fmt::format("ensemble: stopped by a signal with {} of {} runs started ({} stopped at their "
+                 e.code == 0 ? "finished" : halted ? "stopped at its checkpoint" : "FAILED");
+    return halted;
+  });
+  if (stop != 0)
+    throw StoppedError(fmt::format("ensemble: stopped by signal {} with {} of {} runs ended ({} stopped at their "
                                    "checkpoints: `granseg resume {}/run-NN` carries each on); no mean written",
-                                   next, runs, stopped, dir.string()),
-                       stop != 0 ? stop : SIGTERM);
+                                   stop, ended, runs, stopped, dir.string()),
+                       stop);
   if (failed > 0) throw OutputError(fmt::format("ensemble: {} of {} runs failed (see their run.json)", failed, runs));
   average_runs(run_dirs, dir / "mean");
 }

@@ -3,13 +3,9 @@
 // OUT/figures/ and writes OUT/README.md with the commands, wall times and key numbers.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <signal.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -21,7 +17,7 @@
 
 #include "app/commands.hpp"
 #include "app/paper_experiments.hpp"
-#include "app/stop_signal.hpp"
+#include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
 #include "io/errors.hpp"
@@ -54,13 +50,6 @@ PaperScale scale_from_env(bool quick) {
 fs::path granseg_executable() {
   if (const char* v = std::getenv("GRANSEG_EXE"); v != nullptr && *v != '\0') return v;
   return self_executable();
-}
-
-// Exit status of a finished child: its exit code, or 128 + signal.
-int wait_code(int status) {
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return 1;
 }
 
 std::string shell_quote(const std::string& s) {
@@ -142,65 +131,38 @@ void write_times(const fs::path& file, const RunTimes& t) {
 
 // Runs every task not already finished, `jobs` at a time, as separate granseg
 // processes; each one's wall and CPU time is added to `times` (saved after each).
-// A SIGINT or SIGTERM to this process, or a run that stopped on one, stops the
-// experiment: no new runs start, the signal is passed on to the runs still going
-// (each finishes its step and checkpoints), and the pool returns once they are all
-// gone. Returns the signal that stopped it (0: every run ended by itself).
+// A signal, or a run stopped by one, stops the experiment (see run_process_pool).
+// Returns that signal, 0 when every run ended by itself.
 int run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, const fs::path& out,
              RunTimes& times) {
-  StopSignalGuard guard;
-  std::map<pid_t, std::pair<std::size_t, Clock::time_point>> running;
-  std::size_t next = 0, done = 0;
-  int stop = 0;          // the signal that stops the experiment
-  bool forwarded = false;
-  const std::size_t todo = static_cast<std::size_t>(
-      std::count_if(tasks.begin(), tasks.end(), [](const Task& t) { return !t.reused; }));
-  auto pass_on = [&] {
-    if (stop == 0 || forwarded) return;
-    for (const auto& [pid, task] : running) ::kill(pid, stop);
-    forwarded = true;
-  };
-  while (true) {
-    if (stop == 0) stop = stop_signal();
-    pass_on();
-    while (stop == 0 && next < tasks.size() && static_cast<int>(running.size()) < jobs) {
-      if (!tasks[next].reused) running[spawn_process(tasks[next].args)] = {next, Clock::now()};
-      ++next;
+  std::vector<std::size_t> todo;
+  std::vector<std::vector<std::string>> commands;
+  for (std::size_t k = 0; k < tasks.size(); ++k)
+    if (!tasks[k].reused) {
+      todo.push_back(k);
+      commands.push_back(tasks[k].args);
     }
-    if (running.empty()) break;
-    int status = 0;
-    rusage ru{};
-    const pid_t pid = wait4(-1, &status, 0, &ru);
-    if (pid < 0) {
-      if (errno == EINTR) continue;  // a signal: passed on at the top of the loop
-      break;
-    }
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    Task& t = tasks[it->second.first];
-    t.wall = seconds_since(it->second.second);
-    t.cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-            1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-    t.code = wait_code(status);
-    running.erase(it);
-    ++done;
+  std::size_t done = 0;
+  return run_process_pool(commands, jobs, [&](std::size_t c, const ChildExit& e) {
+    Task& t = tasks[todo[c]];
+    t.code = e.code;
     // A run stopped by a signal (sent to it alone, or to the whole process group by
     // Ctrl-C) has a checkpoint: the next invocation resumes it.
     t.stopped = t.code != 0 && read_run_status(t.dir / "run.json") == "stopped";
-    if (t.stopped && stop == 0) stop = SIGTERM;
-    fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, done, todo, t.dir.string(),
+    fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, ++done, todo.size(),
+               t.dir.string(),
                t.code == 0  ? "finished"
                : t.stopped ? "stopped at its checkpoint"
                            : fmt::format("FAILED (exit {})", t.code),
-               t.wall, t.cpu);
+               e.wall, e.cpu);
     auto& [wall, cpu] = times[t.key];
-    wall += t.wall;
-    cpu += t.cpu;
+    wall += e.wall;
+    cpu += e.cpu;
     t.wall = wall;
     t.cpu = cpu;
     write_times(out / "times.csv", times);
-  }
-  return stop;
+    return t.stopped;
+  });
 }
 
 

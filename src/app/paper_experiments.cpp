@@ -188,9 +188,9 @@ PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
     sets = plus(sets, {"system.dimension=3", "system.geometry=cylinder", "grains.large.diameter=1.5",
                        "grains.large.fraction=0.33", "contact.transverse=false", "base.teeth=11"});
     if (s.cyl_tooth > 0) sets.push_back("base.tooth_width=" + num(s.cyl_tooth));
-    // The paper-size cylinder takes about 4 hours per 500 cycles (28 s a cycle on 2
-    // threads): checkpoints every 50 cycles (~23 minutes there) keep an interrupted
-    // run's loss small.
+    // The paper-size cylinder takes about 2 hours per 500 cycles (16 s a cycle on 2
+    // threads): checkpoints every 50 cycles (~13 minutes there) keep a killed run's loss
+    // small (SIGTERM or Ctrl-C checkpoint at once).
     sets.push_back("output.checkpoint_every=" + num(std::min(50.0, s.cyl_cycles)));
     e.variants.push_back({"run", sets, 1});
   } else if (name == "separator") {

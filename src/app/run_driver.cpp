@@ -264,9 +264,9 @@ class Driver {
           progress(first, std::chrono::duration<double>(now - t_start).count());
         }
       }
-      if (!stopped_by.empty()) {
-        // Thrown outside this try: the run did not fail, run.json already says "stopped".
-      } else {
+      // Stopped by a signal: run.json already says so; StoppedError is thrown below, outside
+      // this try, as the run did not fail.
+      if (stopped_by.empty()) {
         if (s.step <= 0 || s.step % p_ckpt_ != 0) checkpoint();
         finish_progress();
         if (s.step < end_step_)

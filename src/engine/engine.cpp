@@ -372,7 +372,7 @@ void Engine<D>::rebuild_grain_lists() {
   // contiguous block per thread) into its own buffer, then copies it to its place in
   // grain_nbr_ once the row lengths are known. The rows are the same whatever the
   // thread count, and the arrays stay as small as the lists (fixed-width rows, sized
-  // for the fullest one, made the 3D paper bed's pair buffers 9x larger than needed).
+  // for the fullest one, made the 3D paper bed's pair buffers over 10x larger than needed).
   grain_start_.assign(n + 1, 0);
   scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   with_min_image(box, [&](const auto sep) {
