@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -337,6 +338,84 @@ TEST_F(TinySweep, KilledMidwayThenRerunGivesTheSameSummary) {
   EXPECT_FALSE(fs::exists(out() / "summary.csv")) << "the sweep ended before the kill; " << done << " runs done";
 
   run_sweep(sweep_file(), out(), 2);
+  EXPECT_EQ(slurp(out() / "summary.csv"), ref);
+}
+
+TEST_F(TinySweep, SigtermStopsItAtTheRunsCheckpointsAndTheSameCommandResumesThem) {
+  const std::string ref = reference();
+  const fs::path err = dir_ / "sweep.err";
+  const std::string file = sweep_file(), dir = out().string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(e, 2);
+    ::alarm(120);
+    ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "sweep", file.c_str(), "--out", dir.c_str(), "--jobs", "1", nullptr);
+    ::_exit(127);
+  }
+  auto count = [&](const char* status) {
+    int n = 0;
+    for (int p = 0; p < 4; ++p)
+      for (int k = 1; k <= 2; ++k)
+        if (slurp(run_dir(p, k) / "run.json").find(status) != std::string::npos) ++n;
+    return n;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (count("\"running\"") == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  ::kill(pid, SIGTERM);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  // It ends by the signal, after saying where it stands, and summarises nothing.
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << slurp(err);
+  EXPECT_NE(slurp(err).find("stopped by signal 15"), std::string::npos) << slurp(err);
+  EXPECT_NE(slurp(err).find("Run the same command again"), std::string::npos) << slurp(err);
+  EXPECT_FALSE(fs::exists(out() / "summary.csv"));
+  EXPECT_EQ(count("\"running\""), 0) << "every run going was stopped at its checkpoint";
+  const int stopped = count("\"stopped\"");
+  EXPECT_GE(stopped, 1) << "the signal came while a run was going";
+
+  ::testing::internal::CaptureStderr();
+  run_sweep(file, out(), 2);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find(fmt::format("({} resumed from their checkpoints)", stopped)), std::string::npos) << log;
+  EXPECT_EQ(slurp(out() / "summary.csv"), ref);
+}
+
+TEST_F(TinySweep, RunsOfAKilledSweepStopAtTheirCheckpointsInsteadOfRunningOn) {
+  const std::string ref = reference();
+  const std::string file = sweep_file(), dir = out().string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 2);
+    ::alarm(120);
+    ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "sweep", file.c_str(), "--out", dir.c_str(), "--jobs", "2", nullptr);
+    ::_exit(127);
+  }
+  auto count = [&](const char* status) {
+    int n = 0;
+    for (int p = 0; p < 4; ++p)
+      for (int k = 1; k <= 2; ++k)
+        if (slurp(run_dir(p, k) / "run.json").find(status) != std::string::npos) ++n;
+    return n;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (count("\"running\"") == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  // The sweep alone is killed (no handler can run); its runs are told by the kernel
+  // (SIGTERM on their parent's death) and checkpoint, rather than write on unseen.
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  const auto t1 = std::chrono::steady_clock::now();
+  while (count("\"running\"") > 0 && std::chrono::steady_clock::now() - t1 < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(count("\"running\""), 0);
+  EXPECT_GE(count("\"stopped\""), 1);
+  run_sweep(file, out(), 2);
   EXPECT_EQ(slurp(out() / "summary.csv"), ref);
 }
 

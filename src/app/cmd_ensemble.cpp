@@ -1,5 +1,6 @@
 #include <fmt/format.h>
-#include <spawn.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,8 +15,6 @@
 #include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
 
-extern char** environ;
-
 namespace granseg {
 namespace fs = std::filesystem;
 
@@ -25,9 +24,19 @@ pid_t spawn_process(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0)
-    throw OutputError(fmt::format("cannot start {}", args[0]));
+  if (::access(argv[0], X_OK) != 0) throw OutputError(fmt::format("cannot start {}", args[0]));
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw OutputError(fmt::format("cannot start {}", args[0]));
+  if (pid == 0) {
+    // Only async-signal-safe calls between fork and exec (the parent may be threaded).
+    // A child outlives a killed parent only long enough to checkpoint: SIGTERM stops a
+    // run cleanly, and the rerun resumes it instead of finding it still writing.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(127);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
   return pid;
 }
 

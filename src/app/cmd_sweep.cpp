@@ -9,10 +9,14 @@
 // NAME joins "key=value" per axis with "__" (base.teeth=20__grains.large.diameter=1.2),
 // characters other than [A-Za-z0-9._+=-] becoming '_'. A run counts as done when its
 // run.json says "finished" and its config.toml reads as the point's config (a key added
-// to granseg since counts with its default: config_file_matches), so
-// rerunning the same command after a kill (or after editing the grid) redoes exactly the
-// missing, unfinished or stale runs, and the summary, computed only from finished runs'
-// files in grid order, comes out bit for bit the same.
+// to granseg since counts with its default: config_file_matches); a run with that config
+// that was stopped by a signal or killed is resumed from its checkpoint (exact restart).
+// So rerunning the same command after a kill or a Ctrl-C (or after editing the grid)
+// carries on exactly the missing, unfinished or stale runs, and the summary, computed
+// only from finished runs' files in grid order, comes out bit for bit the same.
+//
+// SIGINT / SIGTERM to a local sweep stop it like `paper`: no new run starts, the runs
+// going checkpoint, nothing is summarised, and the sweep ends by that signal.
 //
 // Runs are child processes of the binary (GRANSEG_RUN_BINARY in the environment names
 // another one: the tests, whose own executable is the test runner, use it). Locally
@@ -33,6 +37,7 @@
 #include <optional>
 
 #include "app/commands.hpp"
+#include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
 #include "io/errors.hpp"
 #include "io/run_json.hpp"
@@ -114,8 +119,6 @@ int launched_rank() {
 
 namespace {
 
-using sweep_detail::exit_code_of;
-using sweep_detail::spawn_run;
 
 struct Point {
   std::string name;
@@ -196,7 +199,7 @@ class Sweep {
 
     fs::create_directories(out_ / "points");
     write_file_atomic(out_ / "sweep.toml", read_file(file_));
-    std::size_t done = 0;
+    std::size_t done = 0, resumed = 0;
     for (std::size_t p = 0; p < points_.size(); ++p) {
       const Point& pt = points_[p];
       fs::create_directories(pt.dir);
@@ -206,27 +209,53 @@ class Sweep {
       for (int k = 0; k < runs_; ++k) {
         const fs::path rd = run_dir(p, k);
         if (done_metrics(p, k)) { ++done; continue; }
-        fs::remove_all(rd);  // partial or stale: start it over
-        Task t{p, static_cast<std::size_t>(k), cost, {"run"}};
-        if (!base.empty()) t.args.push_back(base);
-        for (const auto& s : pt.sets) { t.args.emplace_back("--set"); t.args.push_back(s); }
-        t.args.insert(t.args.end(), {"--seed", std::to_string(seed(p, k)), "--quiet", "--out", rd.string()});
+        Task t{p, static_cast<std::size_t>(k), cost, {}};
+        if (resumable(p, k)) {
+          t.args = {"resume", rd.string(), "--quiet"};
+          ++resumed;
+        } else {
+          fs::remove_all(rd);  // partial without a checkpoint, or stale: start it over
+          t.args = {"run"};
+          if (!base.empty()) t.args.push_back(base);
+          for (const auto& s : pt.sets) { t.args.emplace_back("--set"); t.args.push_back(s); }
+          t.args.insert(t.args.end(), {"--seed", std::to_string(seed(p, k)), "--quiet", "--out", rd.string()});
+        }
         tasks_.push_back(std::move(t));
       }
     }
     std::stable_sort(tasks_.begin(), tasks_.end(), [](const Task& a, const Task& b) { return a.cost > b.cost; });
-    fmt::print(stderr, "sweep: {} points x {} runs: {} to run, {} finished already\n", points_.size(), runs_,
-               tasks_.size(), done);
+    fmt::print(stderr, "sweep: {} points x {} runs: {} to run ({} resumed from their checkpoints), {} finished already\n",
+               points_.size(), runs_, tasks_.size(), resumed, done);
     std::vector<std::vector<std::string>> out;
     for (const auto& t : tasks_) out.push_back(t.args);
     return out;
   }
 
-  void report(std::size_t i, int code) {
+  // Returns true for a run stopped by a signal at its checkpoint (a signal sent to it
+  // alone stops the sweep too: see run_process_pool).
+  bool report(std::size_t i, int code) {
     const Task& t = tasks_.at(i);
     ++reported_;
+    const bool stopped =
+        code != 0 && read_run_status(run_dir(t.point, static_cast<int>(t.run)) / "run.json") == "stopped";
+    if (stopped) ++stopped_;
+    else if (code != 0) ++failed_;
     fmt::print(stderr, "sweep: [{}/{}] {}/run-{:02} {}\n", reported_, tasks_.size(), points_[t.point].name,
-               t.run + 1, code == 0 ? "finished" : fmt::format("FAILED (exit code {})", code));
+               t.run + 1,
+               code == 0 ? "finished"
+               : stopped ? "stopped at its checkpoint"
+                         : fmt::format("FAILED (exit code {})", code));
+    return stopped;
+  }
+
+  // After a signal: where the sweep stands, and no summary (half a grid is no result).
+  [[noreturn]] void stopped(int sig) const {
+    const std::size_t ended = reported_ - stopped_ - failed_;
+    throw StoppedError(fmt::format("sweep: stopped by signal {}: {} of {} runs to go finished, {} stopped at their "
+                                   "checkpoints, {} failed, {} not started; no summary. Run the same command "
+                                   "again to carry on (finished runs are kept, stopped ones resume)",
+                                   sig, ended, tasks_.size(), stopped_, failed_, tasks_.size() - reported_),
+                       sig);
   }
 
   // summary.csv (and each point's mean/) from the finished runs; then the failures.
@@ -270,6 +299,19 @@ class Sweep {
  private:
   fs::path run_dir(std::size_t p, int k) const { return points_[p].dir / fmt::format("run-{:02}", k + 1); }
   std::uint64_t seed(std::size_t p, int k) const { return points_[p].cfg.run.seed + static_cast<std::uint64_t>(k); }
+
+  // Run k of point p was stopped or killed with this sweep's config, and has a
+  // checkpoint to carry on from.
+  bool resumable(std::size_t p, int k) const {
+    const fs::path rd = run_dir(p, k);
+    const std::string status = read_run_status(rd / "run.json");
+    std::error_code ec;
+    if (status != "stopped" && status != "running") return false;
+    if (!fs::is_regular_file(rd / "checkpoint" / "state.bin", ec)) return false;
+    Config c = points_[p].cfg;
+    c.run.seed = seed(p, k);
+    return config_file_matches((rd / "config.toml").string(), c);
+  }
 
   // The metrics of run k of point p if it is done: finished, with this sweep's config,
   // and measurable (a finished run whose files were damaged is run again).
@@ -324,7 +366,7 @@ class Sweep {
   std::vector<Point> points_;
   std::vector<Task> tasks_;
   std::map<std::pair<std::size_t, int>, std::vector<double>> measured_;  // runs found done
-  std::size_t reported_ = 0;
+  std::size_t reported_ = 0, stopped_ = 0, failed_ = 0;
 };
 
 void run_local(Sweep& sweep, int jobs) {
@@ -332,22 +374,19 @@ void run_local(Sweep& sweep, int jobs) {
   if (jobs < 1) jobs = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
   // Runs side by side get one thread each; a lone run uses what its config says.
   const int threads = jobs > 1 ? 1 : 0;
-  std::map<pid_t, std::size_t> running;
-  std::size_t next = 0;
-  while (next < tasks.size() || !running.empty()) {
-    while (next < tasks.size() && static_cast<int>(running.size()) < jobs) {
-      running[spawn_run(tasks[next], threads)] = next;
-      ++next;
-    }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) throw OutputError("sweep: lost track of the runs (waitpid failed)");
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const std::size_t k = it->second;
-    running.erase(it);
-    sweep.report(k, exit_code_of(status));
+  const char* other = std::getenv("GRANSEG_RUN_BINARY");
+  const std::string exe = other && *other ? std::string(other) : self_executable().string();
+  std::vector<std::vector<std::string>> commands;
+  for (const auto& args : tasks) {
+    std::vector<std::string> c{exe};
+    c.insert(c.end(), args.begin(), args.end());
+    if (threads > 0) c.insert(c.end(), {"--threads", std::to_string(threads)});
+    commands.push_back(std::move(c));
   }
+  const int sig = run_process_pool(commands, jobs, [&](std::size_t k, const ChildExit& e) {
+    return sweep.report(k, e.code);
+  });
+  if (sig != 0) sweep.stopped(sig);
   sweep.finish();
 }
 
