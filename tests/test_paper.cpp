@@ -17,18 +17,16 @@
 #include "app/paper_experiments.hpp"
 #include "io/errors.hpp"
 #include "scenario/config_parse.hpp"
+#include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace granseg;
+using granseg::testing::slurp;
+using granseg::testing::start_granseg;
+using granseg::testing::wait_status;
+using granseg::testing::wait_until;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool has_set(const PaperVariant& v, const std::string& kv) {
   for (const auto& s : v.sets)
@@ -236,26 +234,14 @@ TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
   ASSERT_NO_THROW(run_paper("fig2", true, ref, 1));
 
   const fs::path err = fs::temp_directory_path() / "granseg-paper-test-signal.err";
-  const pid_t pid = ::fork();
+  const pid_t pid = start_granseg({"paper", "fig2", "--quick", "--jobs", "1", "--out", out.string()}, err);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(e, 2);
-    ::alarm(120);
-    const std::string exe = GRANSEG_BINARY, dir = out.string();
-    ::execl(exe.c_str(), exe.c_str(), "paper", "fig2", "--quick", "--jobs", "1", "--out", dir.c_str(), nullptr);
-    ::_exit(127);
-  }
   // One run at a time: while the first one runs, the second has not started, so the
   // signal always finds the pool going.
   const fs::path first = out / "ensemble" / "run-01" / "run.json";
-  const auto t0 = std::chrono::steady_clock::now();
-  while (slurp(first).find("\"running\"") == std::string::npos &&
-         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  wait_until([&] { return slurp(first).find("\"running\"") != std::string::npos; });
   ::kill(pid, SIGTERM);
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  const int st = wait_status(pid);
   // It ends by the signal, but only after saying where the experiment stands.
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << slurp(err);
   EXPECT_NE(slurp(err).find("stopped by signal 15"), std::string::npos) << slurp(err);

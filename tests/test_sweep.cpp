@@ -37,7 +37,10 @@ using namespace granseg;
 namespace {
 
 using granseg::testing::slurp;
+using granseg::testing::start_granseg;
 using granseg::testing::TempDir;
+using granseg::testing::wait_status;
+using granseg::testing::wait_until;
 
 // ---- metrics on hand-made data ----
 
@@ -243,6 +246,14 @@ class TinySweep : public ::testing::Test {
   fs::path run_dir(int point, int run) const {
     return out() / "points" / kPoints[static_cast<std::size_t>(point)] / fmt::format("run-{:02}", run);
   }
+  // How many of the 8 runs' run.json say `status`.
+  int runs_with(const std::string& status) const {
+    int n = 0;
+    for (int p = 0; p < 4; ++p)
+      for (int k = 1; k <= 2; ++k)
+        if (slurp(run_dir(p, k) / "run.json").find("\"" + status + "\"") != std::string::npos) ++n;
+    return n;
+  }
 
   TempDir dir_;
 };
@@ -344,40 +355,22 @@ TEST_F(TinySweep, KilledMidwayThenRerunGivesTheSameSummary) {
 TEST_F(TinySweep, SigtermStopsItAtTheRunsCheckpointsAndTheSameCommandResumesThem) {
   const std::string ref = reference();
   const fs::path err = dir_ / "sweep.err";
-  const std::string file = sweep_file(), dir = out().string();
-  const pid_t pid = ::fork();
+  const pid_t pid = start_granseg({"sweep", sweep_file(), "--out", out().string(), "--jobs", "1"}, err);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(e, 2);
-    ::alarm(120);
-    ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "sweep", file.c_str(), "--out", dir.c_str(), "--jobs", "1", nullptr);
-    ::_exit(127);
-  }
-  auto count = [&](const char* status) {
-    int n = 0;
-    for (int p = 0; p < 4; ++p)
-      for (int k = 1; k <= 2; ++k)
-        if (slurp(run_dir(p, k) / "run.json").find(status) != std::string::npos) ++n;
-    return n;
-  };
-  const auto t0 = std::chrono::steady_clock::now();
-  while (count("\"running\"") == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  wait_until([&] { return runs_with("running") > 0; });
   ::kill(pid, SIGTERM);
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  const int st = wait_status(pid);
   // It ends by the signal, after saying where it stands, and summarises nothing.
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << slurp(err);
   EXPECT_NE(slurp(err).find("stopped by signal 15"), std::string::npos) << slurp(err);
   EXPECT_NE(slurp(err).find("Run the same command again"), std::string::npos) << slurp(err);
   EXPECT_FALSE(fs::exists(out() / "summary.csv"));
-  EXPECT_EQ(count("\"running\""), 0) << "every run going was stopped at its checkpoint";
-  const int stopped = count("\"stopped\"");
+  EXPECT_EQ(runs_with("running"), 0) << "every run going was stopped at its checkpoint";
+  const int stopped = runs_with("stopped");
   EXPECT_GE(stopped, 1) << "the signal came while a run was going";
 
   ::testing::internal::CaptureStderr();
-  run_sweep(file, out(), 2);
+  run_sweep(sweep_file(), out(), 2);
   const std::string log = ::testing::internal::GetCapturedStderr();
   EXPECT_NE(log.find(fmt::format("({} resumed from their checkpoints)", stopped)), std::string::npos) << log;
   EXPECT_EQ(slurp(out() / "summary.csv"), ref);
@@ -385,37 +378,17 @@ TEST_F(TinySweep, SigtermStopsItAtTheRunsCheckpointsAndTheSameCommandResumesThem
 
 TEST_F(TinySweep, RunsOfAKilledSweepStopAtTheirCheckpointsInsteadOfRunningOn) {
   const std::string ref = reference();
-  const std::string file = sweep_file(), dir = out().string();
-  const pid_t pid = ::fork();
+  const pid_t pid = start_granseg({"sweep", sweep_file(), "--out", out().string(), "--jobs", "2"});
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, 2);
-    ::alarm(120);
-    ::execl(GRANSEG_BINARY, GRANSEG_BINARY, "sweep", file.c_str(), "--out", dir.c_str(), "--jobs", "2", nullptr);
-    ::_exit(127);
-  }
-  auto count = [&](const char* status) {
-    int n = 0;
-    for (int p = 0; p < 4; ++p)
-      for (int k = 1; k <= 2; ++k)
-        if (slurp(run_dir(p, k) / "run.json").find(status) != std::string::npos) ++n;
-    return n;
-  };
-  const auto t0 = std::chrono::steady_clock::now();
-  while (count("\"running\"") == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  wait_until([&] { return runs_with("running") > 0; });
   // The sweep alone is killed (no handler can run); its runs are told by the kernel
   // (SIGTERM on their parent's death) and checkpoint, rather than write on unseen.
   ::kill(pid, SIGKILL);
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
-  const auto t1 = std::chrono::steady_clock::now();
-  while (count("\"running\"") > 0 && std::chrono::steady_clock::now() - t1 < std::chrono::seconds(30))
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  EXPECT_EQ(count("\"running\""), 0);
-  EXPECT_GE(count("\"stopped\""), 1);
-  run_sweep(file, out(), 2);
+  wait_status(pid);
+  wait_until([&] { return runs_with("running") == 0; }, std::chrono::seconds(30));
+  EXPECT_EQ(runs_with("running"), 0);
+  EXPECT_GE(runs_with("stopped"), 1);
+  run_sweep(sweep_file(), out(), 2);
   EXPECT_EQ(slurp(out() / "summary.csv"), ref);
 }
 

@@ -6,11 +6,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace granseg::testing {
@@ -82,9 +84,48 @@ inline Proc run_process(const std::string& program, const std::vector<std::strin
   return p;
 }
 
+// Polls `done` every 200 us until it holds or `limit` passes; returns whether it held.
+template <class Pred>
+bool wait_until(Pred done, std::chrono::milliseconds limit = std::chrono::seconds(60)) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!done()) {
+    if (std::chrono::steady_clock::now() - t0 > limit) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return true;
+}
+
+// The raw wait status of child `pid` (for WIFSIGNALED / WTERMSIG).
+inline int wait_status(pid_t pid) {
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+  return st;
+}
+
 #ifdef GRANSEG_BINARY
 inline Proc run_granseg(const std::vector<std::string>& args, unsigned limit_s = 120) {
   return run_process(GRANSEG_BINARY, args, limit_s);
+}
+
+// Starts granseg with `args` in the background, stderr into `err` (or /dev/null when
+// empty), for tests that signal it while it works; reap it with wait_status.
+inline pid_t start_granseg(const std::vector<std::string>& args, const fs::path& err = {}, unsigned limit_s = 120) {
+  std::vector<std::string> all{GRANSEG_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string err_file = err.empty() ? std::string("/dev/null") : err.string();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int e = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (e < 0) ::_exit(126);
+    ::dup2(e, 2);
+    ::alarm(limit_s);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
 }
 #endif
 
