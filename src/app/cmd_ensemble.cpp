@@ -133,7 +133,7 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
   int failed = 0, stopped = 0, ended = 0;
   const int stop = run_process_pool(commands, jobs, [&](std::size_t k, const ChildExit& e) {
     ++ended;
-    const bool halted = e.code != 0 && read_run_status(run_dirs[k] / "run.json") == "stopped";
+    const bool halted = stopped_at_checkpoint(run_dirs[k], e.code);
     if (halted) ++stopped;
     else if (e.code != 0) ++failed;
     if (!quiet)

@@ -85,22 +85,6 @@ struct Task {
   bool reused = false;  // finished by an earlier invocation: not run again
 };
 
-// What an earlier invocation left in a run directory. A run is reused or resumed only
-// if its config.toml is this invocation's config (same experiment, scale and seed; see
-// config_file_matches); anything else is stale and is run afresh.
-enum class Prior { none, finished, resumable };
-
-Prior prior_state(const fs::path& dir, const Config& expected) {
-  if (!config_file_matches((dir / "config.toml").string(), expected)) return Prior::none;
-  const std::string status = read_run_status(dir / "run.json");
-  if (status == "finished") return Prior::finished;
-  // "running" (killed) or "stopped" (signal): its last checkpoint carries on exactly.
-  std::error_code ec;
-  if ((status == "running" || status == "stopped") && fs::is_regular_file(dir / "checkpoint" / "state.bin", ec))
-    return Prior::resumable;
-  return Prior::none;
-}
-
 // OUT/times.csv: wall and CPU seconds spent on each run, summed over the invocations
 // that worked on it (a run resumed in a later session keeps its earlier time).
 using RunTimes = std::map<std::string, std::pair<double, double>>;
@@ -148,7 +132,7 @@ int run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, cons
     t.code = e.code;
     // A run stopped by a signal (sent to it alone, or to the whole process group by
     // Ctrl-C) has a checkpoint: the next invocation resumes it.
-    t.stopped = t.code != 0 && read_run_status(t.dir / "run.json") == "stopped";
+    t.stopped = stopped_at_checkpoint(t.dir, t.code);
     fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU)\n", figure, ++done, todo.size(),
                t.dir.string(),
                t.code == 0  ? "finished"
@@ -356,17 +340,17 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
     }
     t.run_args.insert(t.run_args.end(), {"--out", t.dir.string(), "--seed", std::to_string(t.seed), "--threads",
                                          std::to_string(threads), "--quiet"});
-    switch (prior_state(t.dir, expected)) {
-      case Prior::finished:
+    switch (run_dir_state(t.dir, expected)) {
+      case RunDirState::finished:
         t.reused = true;
         t.code = 0;
         ++reused;
         break;
-      case Prior::resumable:
+      case RunDirState::resumable:
         t.args = {exe, "resume", t.dir.string(), "--threads", std::to_string(threads), "--quiet"};
         ++resumed;
         break;
-      case Prior::none:
+      case RunDirState::none:
         t.args = t.run_args;
         continue;
     }

@@ -24,7 +24,6 @@
 // share them through rank 0's work queue (sweep_mpi.cpp).
 #include <fmt/format.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -51,6 +50,7 @@ namespace fs = std::filesystem;
 
 // Shared with sweep_mpi.cpp, which declares them too: this feature has no private header.
 namespace sweep_detail {
+std::vector<std::string> run_command(const std::vector<std::string>& args, int threads);
 pid_t spawn_run(const std::vector<std::string>& args, int threads);
 int exit_code_of(int wait_status);
 int launched_ranks();
@@ -63,27 +63,18 @@ bool run_mpi_queue(const std::function<std::vector<std::vector<std::string>>()>&
 
 namespace sweep_detail {
 
-// Starts `granseg <args> [--threads N]`. The child dies with its parent: a run left
-// behind by a killed sweep would go on writing into a directory the rerun starts over.
-pid_t spawn_run(const std::vector<std::string>& args, int threads) {
+// `granseg <args> [--threads N]` as a full command line.
+std::vector<std::string> run_command(const std::vector<std::string>& args, int threads) {
   const char* other = std::getenv("GRANSEG_RUN_BINARY");
   std::vector<std::string> full{other && *other ? std::string(other) : self_executable().string()};
   full.insert(full.end(), args.begin(), args.end());
   if (threads > 0) { full.emplace_back("--threads"); full.push_back(std::to_string(threads)); }
-  std::vector<char*> argv;
-  for (auto& a : full) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw OutputError(fmt::format("sweep: cannot start {}", full[0]));
-  if (pid == 0) {
-    // Only async-signal-safe calls between fork and exec (the parent may be threaded).
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (getppid() != parent) _exit(127);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
+  return full;
+}
+
+// Starts it (spawn_process: the child gets SIGTERM, and checkpoints, if the sweep dies).
+pid_t spawn_run(const std::vector<std::string>& args, int threads) {
+  return spawn_process(run_command(args, threads));
 }
 
 int exit_code_of(int wait_status) {
@@ -210,7 +201,9 @@ class Sweep {
         const fs::path rd = run_dir(p, k);
         if (done_metrics(p, k)) { ++done; continue; }
         Task t{p, static_cast<std::size_t>(k), cost, {}};
-        if (resumable(p, k)) {
+        Config expected = pt.cfg;
+        expected.run.seed = seed(p, k);
+        if (run_dir_state(rd, expected) == RunDirState::resumable) {
           t.args = {"resume", rd.string(), "--quiet"};
           ++resumed;
         } else {
@@ -236,8 +229,7 @@ class Sweep {
   bool report(std::size_t i, int code) {
     const Task& t = tasks_.at(i);
     ++reported_;
-    const bool stopped =
-        code != 0 && read_run_status(run_dir(t.point, static_cast<int>(t.run)) / "run.json") == "stopped";
+    const bool stopped = stopped_at_checkpoint(run_dir(t.point, static_cast<int>(t.run)), code);
     if (stopped) ++stopped_;
     else if (code != 0) ++failed_;
     fmt::print(stderr, "sweep: [{}/{}] {}/run-{:02} {}\n", reported_, tasks_.size(), points_[t.point].name,
@@ -300,19 +292,6 @@ class Sweep {
   fs::path run_dir(std::size_t p, int k) const { return points_[p].dir / fmt::format("run-{:02}", k + 1); }
   std::uint64_t seed(std::size_t p, int k) const { return points_[p].cfg.run.seed + static_cast<std::uint64_t>(k); }
 
-  // Run k of point p was stopped or killed with this sweep's config, and has a
-  // checkpoint to carry on from.
-  bool resumable(std::size_t p, int k) const {
-    const fs::path rd = run_dir(p, k);
-    const std::string status = read_run_status(rd / "run.json");
-    std::error_code ec;
-    if (status != "stopped" && status != "running") return false;
-    if (!fs::is_regular_file(rd / "checkpoint" / "state.bin", ec)) return false;
-    Config c = points_[p].cfg;
-    c.run.seed = seed(p, k);
-    return config_file_matches((rd / "config.toml").string(), c);
-  }
-
   // The metrics of run k of point p if it is done: finished, with this sweep's config,
   // and measurable (a finished run whose files were damaged is run again).
   std::optional<std::vector<double>> done_metrics(std::size_t p, int k) {
@@ -374,15 +353,8 @@ void run_local(Sweep& sweep, int jobs) {
   if (jobs < 1) jobs = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
   // Runs side by side get one thread each; a lone run uses what its config says.
   const int threads = jobs > 1 ? 1 : 0;
-  const char* other = std::getenv("GRANSEG_RUN_BINARY");
-  const std::string exe = other && *other ? std::string(other) : self_executable().string();
   std::vector<std::vector<std::string>> commands;
-  for (const auto& args : tasks) {
-    std::vector<std::string> c{exe};
-    c.insert(c.end(), args.begin(), args.end());
-    if (threads > 0) c.insert(c.end(), {"--threads", std::to_string(threads)});
-    commands.push_back(std::move(c));
-  }
+  for (const auto& args : tasks) commands.push_back(sweep_detail::run_command(args, threads));
   const int sig = run_process_pool(commands, jobs, [&](std::size_t k, const ChildExit& e) {
     return sweep.report(k, e.code);
   });

@@ -10,6 +10,8 @@
 
 #include "app/commands.hpp"
 #include "app/stop_signal.hpp"
+#include "io/run_json.hpp"
+#include "scenario/config_parse.hpp"
 
 namespace granseg {
 
@@ -50,6 +52,22 @@ int run_process_pool(const std::vector<std::vector<std::string>>& commands, int 
     running.erase(it);
     if (on_exit(k, e) && stop == 0) stop = SIGTERM;
   }
+}
+
+RunDirState run_dir_state(const std::filesystem::path& dir, const Config& expected) {
+  if (!config_file_matches((dir / "config.toml").string(), expected)) return RunDirState::none;
+  const std::string status = read_run_status(dir / "run.json");
+  if (status == "finished") return RunDirState::finished;
+  // "running" (killed) or "stopped" (signal): its last checkpoint carries on exactly.
+  std::error_code ec;
+  if ((status == "running" || status == "stopped") &&
+      std::filesystem::is_regular_file(dir / "checkpoint" / "state.bin", ec))
+    return RunDirState::resumable;
+  return RunDirState::none;
+}
+
+bool stopped_at_checkpoint(const std::filesystem::path& dir, int code) {
+  return code != 0 && read_run_status(dir / "run.json") == "stopped";
 }
 
 }  // namespace granseg
