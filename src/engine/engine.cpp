@@ -385,36 +385,45 @@ void Engine<D>::rebuild_grain_lists() {
       // of vector headers); its capacity is kept for the next build.
       std::vector<std::uint32_t> mine;
       mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
-      mine.clear();
+      std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
       std::int64_t first_row = -1;
 #pragma omp for schedule(static) nowait
       for (std::int64_t ii = 0; ii < nn; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (first_row < 0) first_row = ii;
-        const std::size_t row = mine.size();
+        const std::size_t row = used;
         const Vec<D> ri = pos[i];
         const double di = diam[i];
         const std::uint32_t c = grid.cell_of_item(i);
+        // Room for every candidate, so that the scan can write each one and keep it or
+        // not without a branch (a test that passes about a third of the time mispredicts
+        // about as often as a coin).
+        std::size_t candidates = 0;
+        for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn)
+          candidates += static_cast<std::size_t>(grid.end(*cn) - grid.begin(*cn));
+        if (row + candidates > mine.size()) mine.resize(std::max(2 * mine.size(), row + candidates));
+        std::uint32_t* const out = mine.data() + row;
+        std::size_t count = 0;
         for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn) {
           const std::uint32_t* const last = grid.end(*cn);
           // A cell lists its grains in increasing index, and the spatial sort numbers
           // the grains cell by cell: most cells hold only lower indices (skipped with
-          // one test) or only higher ones (no test per candidate, which would go either
-          // way and mispredict).
+          // one test) or only higher ones.
           const std::uint32_t* pj = grid.begin(*cn);
           if (pj == last || last[-1] <= i) continue;
           while (*pj <= i) ++pj;
           for (; pj != last; ++pj) {
             const std::uint32_t j = *pj;
             const double reach = cf * 0.5 * (di + diam[j]) + skin;
-            if (norm2(sep(ri, pos[j])) >= reach * reach) continue;
-            mine.push_back(j);
+            out[count] = j;
+            count += norm2(sep(ri, pos[j])) < reach * reach ? 1 : 0;
           }
         }
         // Sorted by partner: the force sum then has one order whichever list it came
         // from (after a restart the lists are rebuilt from scratch).
-        std::sort(mine.begin() + static_cast<std::ptrdiff_t>(row), mine.end());
-        start[i + 1] = static_cast<std::uint32_t>(mine.size() - row);
+        std::sort(out, out + count);
+        used = row + count;
+        start[i + 1] = static_cast<std::uint32_t>(count);
       }
 #pragma omp barrier
 #pragma omp single
@@ -423,7 +432,8 @@ void Engine<D>::rebuild_grain_lists() {
         grain_nbr_.resize(start[n]);
       }
       if (first_row >= 0)
-        std::copy(mine.begin(), mine.end(), grain_nbr_.begin() + start[static_cast<std::size_t>(first_row)]);
+        std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used),
+                  grain_nbr_.begin() + start[static_cast<std::size_t>(first_row)]);
       mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
     }
   });
