@@ -224,7 +224,7 @@ TEST_F(PaperTiny, RepeatedCommandReusesResumesAndRedoes) {
 
 // SIGTERM to `granseg paper` (as a batch system sends it) stops the experiment: the
 // run going gets the signal and checkpoints, no new run starts, nothing is averaged or
-// drawn, and it ends by the signal. The same command again finishes it
+// drawn (fig2's one ensemble is not complete), and it ends by the signal. The same command again finishes it
 // with the bits of an uninterrupted experiment.
 TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
   const fs::path ref = fs::temp_directory_path() / "granseg-paper-test-signal-ref";
@@ -259,6 +259,42 @@ TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
     EXPECT_EQ(slurp(out / "ensemble" / f), slurp(ref / "ensemble" / f)) << f;
   EXPECT_TRUE(fs::exists(out / "figures" / "fig2.png"));
   fs::remove_all(ref);
+  fs::remove_all(out);
+  fs::remove(err);
+}
+
+// A stopped centre-of-mass experiment draws the curves it has: the variants whose runs
+// all finished, averaged, into figures/FIG-partial.png, named in the README; the
+// finished experiment replaces it with the whole figure.
+TEST_F(PaperTiny, AStoppedExperimentDrawsItsCompleteCurves) {
+  const fs::path out = fs::temp_directory_path() / "granseg-paper-test-partial";
+  fs::remove_all(out);
+  const auto fig3 = paper_experiment("fig3", PaperScale::tiny);
+  ASSERT_GE(fig3.variants.size(), 2u);
+  const std::string first = fig3.variants[0].name, second = fig3.variants[1].name;
+  const fs::path err = fs::temp_directory_path() / "granseg-paper-test-partial.err";
+  const pid_t pid = start_granseg({"paper", "fig3", "--quick", "--jobs", "1", "--out", out.string()}, err);
+  ASSERT_GE(pid, 0);
+  // One run at a time: when the second variant's first run is going, the first
+  // variant is complete and the second is not.
+  const fs::path going = out / second / "run-01" / "run.json";
+  wait_until([&] { return slurp(going).find("\"running\"") != std::string::npos; });
+  ::kill(pid, SIGTERM);
+  const int st = wait_status(pid);
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << slurp(err);
+  const std::string readme = slurp(out / "README.md");
+  EXPECT_NE(readme.find("not finished"), std::string::npos) << readme;
+  EXPECT_TRUE(fs::exists(out / "figures" / "fig3-partial.png")) << readme << slurp(err);
+  EXPECT_NE(readme.find("fig3-partial.png: the 1 of " + std::to_string(fig3.variants.size()) + " curves"),
+            std::string::npos) << readme;
+  EXPECT_NE(readme.find("(" + first + ")"), std::string::npos) << readme;
+  EXPECT_TRUE(fs::exists(out / first / "mean" / "series.csv"));
+  EXPECT_FALSE(fs::exists(out / second / "mean")) << "an incomplete variant is not averaged";
+  EXPECT_FALSE(fs::exists(out / "figures" / "fig3.png"));
+
+  ASSERT_NO_THROW(run_paper("fig3", true, out, 2));
+  EXPECT_TRUE(fs::exists(out / "figures" / "fig3.png"));
+  EXPECT_FALSE(fs::exists(out / "figures" / "fig3-partial.png")) << "the whole figure replaces the partial one";
   fs::remove_all(out);
   fs::remove(err);
 }

@@ -289,6 +289,47 @@ std::string figure_kind(PaperFigure f) {
   return "?";
 }
 
+// A stopped experiment still shows what is complete: the variants whose runs all
+// finished, averaged as the finished experiment will average them, drawn into `png`
+// (centre-of-mass and flow figures only, whose curves stand on their own; a profile or
+// a snapshot of part of an ensemble would read as the result). Returns the README's
+// paragraph on it, empty when nothing is drawn. A failure to draw is reported there and
+// does not change how the stop ends.
+std::string draw_partial(const PaperExperiment& e, const std::vector<Task>& tasks, const fs::path& out,
+                         const fs::path& png, const std::string& title) {
+  fs::remove(png);
+  if (e.figure != PaperFigure::com && e.figure != PaperFigure::flow) return "";
+  std::vector<std::string> complete;
+  std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), e.figure == PaperFigure::com ? "com" : "flow",
+                                "--out", png.string(), "--title", ""};
+  try {
+    for (std::size_t k = 0; k < e.variants.size(); ++k) {
+      std::vector<fs::path> runs;
+      bool all = true;
+      for (const auto& t : tasks)
+        if (t.variant == k) {
+          all = all && t.code == 0;
+          runs.push_back(t.dir);
+        }
+      if (!all || runs.empty()) continue;
+      fs::path data = runs.front();
+      if (e.variants[k].runs > 1) {
+        data = out / e.variants[k].name / "mean";
+        average_runs(runs, data);
+      }
+      args.push_back(data.string());
+      complete.push_back(e.variants[k].name);
+    }
+    if (complete.empty()) return "";
+    args[6] = fmt::format("{} (partial: {} of {} curves)", title, complete.size(), e.variants.size());
+    run_and_wait(args, fmt::format("paper: the figure script ({})", command_line(args)));
+  } catch (const std::exception& ex) {
+    return fmt::format("\nThe partial figure was not drawn: {}\n", ex.what());
+  }
+  return fmt::format("\nfigures/{}: the {} of {} curves whose runs all finished ({}), each the mean of its runs.\n",
+                     png.filename().string(), complete.size(), e.variants.size(), fmt::join(complete, ", "));
+}
+
 }  // namespace
 
 void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, int jobs) {
@@ -372,9 +413,11 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
              "into {}\n",
              figure, scale_name(scale), tasks.size(), reused, resumed, concurrent, threads, out.string());
 
+  const std::string title = fmt::format("{}{}", e.caption.substr(0, e.caption.find(':')),
+                                        scale == PaperScale::full ? "" : fmt::format(" ({} form)", scale_name(scale)));
+  const fs::path partial_png = out / "figures" / (figure + "-partial.png");
   const auto t0 = Clock::now();
   if (const int sig = run_pool(tasks, jobs, figure, out, times); sig != 0) {
-    // Nothing is averaged or drawn from an unfinished experiment; the README says where it stands.
     std::size_t finished = 0, stopped = 0, failed = 0;
     for (const auto& t : tasks) {
       if (t.code == 0) ++finished;
@@ -385,12 +428,14 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
     const std::string where = fmt::format(
         "stopped by signal {}: {} of {} runs finished, {} stopped at their checkpoints, {} failed, {} not started",
         sig, finished, tasks.size(), stopped, failed, waiting);
+    const std::string partial = draw_partial(e, tasks, out, partial_png, title);
     write_file_atomic(out / "README.md",
                       fmt::format("# granseg paper {}{}: not finished\n\n{} ({}). Run the same command again to carry "
-                                  "on: finished runs are kept and stopped ones resume from their checkpoints.\n",
-                                  figure, scale == PaperScale::full ? "" : " --quick", where, iso_time_now()));
+                                  "on: finished runs are kept and stopped ones resume from their checkpoints.\n{}",
+                                  figure, scale == PaperScale::full ? "" : " --quick", where, iso_time_now(), partial));
     throw StoppedError(fmt::format("paper {}: {}; run the same command again to carry on", figure, where), sig);
   }
+  fs::remove(partial_png);  // the whole figure replaces it
   const double run_wall = seconds_since(t0);
 
   std::vector<VariantResult> results(e.variants.size());
@@ -419,8 +464,6 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   std::vector<fs::path> data_dirs;
   for (const auto& r : results)
     if (!r.data.empty()) data_dirs.push_back(r.data);
-  const std::string title = fmt::format("{}{}", e.caption.substr(0, e.caption.find(':')),
-                                        scale == PaperScale::full ? "" : fmt::format(" ({} form)", scale_name(scale)));
   const auto t_fig = Clock::now();
   std::string figure_error;  // reported after README.md is written, so the numbers survive
   std::string separator_table;  // separator: the operating sweep's table, from the figure script
