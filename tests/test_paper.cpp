@@ -292,7 +292,8 @@ TEST_F(PaperTiny, AStoppedExperimentDrawsItsCompleteCurves) {
   EXPECT_FALSE(fs::exists(out / second / "mean")) << "an incomplete variant is not averaged";
   EXPECT_FALSE(fs::exists(out / "figures" / "fig3.png"));
   // Each finished run's line says how much is left at the pace so far.
-  EXPECT_NE(slurp(err).find(" to go, about "), std::string::npos) << slurp(err);
+  EXPECT_NE(slurp(err).find(" to go, "), std::string::npos) << slurp(err);
+  EXPECT_NE(slurp(err).find(" left\n"), std::string::npos) << slurp(err);
 
   ASSERT_NO_THROW(run_paper("fig3", true, out, 2));
   EXPECT_TRUE(fs::exists(out / "figures" / "fig3.png"));

@@ -121,8 +121,9 @@ std::string eta_text(std::size_t to_go, std::size_t finished, double finished_wa
   const double per_run = finished_wall / static_cast<double>(finished);
   const double rounds = std::ceil(static_cast<double>(to_go) / std::max(1, jobs));
   const double left = rounds * per_run;
+  if (left < 60) return fmt::format("; {} to go, under a minute left", to_go);
   return left >= 5400 ? fmt::format("; {} to go, about {:.1f} h left", to_go, left / 3600)
-                      : fmt::format("; {} to go, about {:.0f} min left", to_go, std::max(1.0, left / 60));
+                      : fmt::format("; {} to go, about {:.0f} min left", to_go, left / 60);
 }
 
 // Runs every task not already finished, `jobs` at a time, as separate granseg
