@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
 #include "io/errors.hpp"
 #include "io/xyz.hpp"
@@ -53,6 +54,20 @@ ComHistory history(int samples, double dt, double c0, const std::function<double
     h.small.push_back(c0 - 0.2 * shift(t));
   }
   return h;
+}
+
+// The time left in a pool of runs: the runs to go, `jobs` at a time, at the mean whole
+// wall time of the finished ones (a stopped or failed run counts as ended, not as pace).
+TEST(PoolPace, RunsToGoAtThePaceOfTheFinishedOnes) {
+  PoolPace pace(6, 2);
+  EXPECT_EQ(pace.ended(false, 50), "") << "no pace before a run has finished";
+  EXPECT_EQ(pace.ended(true, 600), "; 4 to go, about 20 min left");   // 2 rounds x 600 s
+  EXPECT_EQ(pace.ended(true, 1800), "; 3 to go, about 40 min left");  // 2 rounds x 1200 s
+  EXPECT_EQ(pace.ended(true, 14700), "; 2 to go, about 1.6 h left");  // 1 round x 5700 s
+  EXPECT_EQ(pace.ended(true, 0), "; 1 to go, about 71 min left");      // 1 round x 4275 s
+  EXPECT_EQ(pace.ended(true, 100), "");
+  PoolPace quick(3, 1);
+  EXPECT_EQ(quick.ended(true, 10), "; 2 to go, under a minute left");
 }
 
 TEST(SegregationMetrics, DirectionIsTheSignOfTheFinalSeparation) {

@@ -131,14 +131,16 @@ void run_ensemble(const std::string& config_path, const std::vector<std::string>
     commands.push_back(std::move(args));
   }
   int failed = 0, stopped = 0, ended = 0;
+  PoolPace pace(commands.size(), jobs);
   const int stop = run_process_pool(commands, jobs, [&](std::size_t k, const ChildExit& e) {
     ++ended;
     const bool halted = stopped_at_checkpoint(run_dirs[k], e.code);
     if (halted) ++stopped;
     else if (e.code != 0) ++failed;
     if (!quiet)
-      fmt::print(stderr, "ensemble: run {} of {} {}\n", k + 1, runs,
-                 e.code == 0 ? "finished" : halted ? "stopped at its checkpoint" : "FAILED");
+      fmt::print(stderr, "ensemble: run {} of {} {}{}\n", k + 1, runs,
+                 e.code == 0 ? "finished" : halted ? "stopped at its checkpoint" : "FAILED",
+                 pace.ended(e.code == 0, e.wall));
     return halted;
   });
   if (stop != 0)

@@ -113,19 +113,6 @@ void write_times(const fs::path& file, const RunTimes& t) {
   write_file_atomic(file, text);
 }
 
-// "; N to go, about H h left": the runs still to go at the pace of the finished ones (a
-// run's whole wall time, `jobs` at a time), counting the ones going as not started, so
-// it errs long by at most one run's time.
-std::string eta_text(std::size_t to_go, std::size_t finished, double finished_wall, int jobs) {
-  if (to_go == 0 || finished == 0) return "";
-  const double per_run = finished_wall / static_cast<double>(finished);
-  const double rounds = std::ceil(static_cast<double>(to_go) / std::max(1, jobs));
-  const double left = rounds * per_run;
-  if (left < 60) return fmt::format("; {} to go, under a minute left", to_go);
-  return left >= 5400 ? fmt::format("; {} to go, about {:.1f} h left", to_go, left / 3600)
-                      : fmt::format("; {} to go, about {:.0f} min left", to_go, left / 60);
-}
-
 // Runs every task not already finished, `jobs` at a time, as separate granseg
 // processes; each one's wall and CPU time is added to `times` (saved after each).
 // A signal, or a run stopped by one, stops the experiment (see run_process_pool).
@@ -139,8 +126,8 @@ int run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, cons
       todo.push_back(k);
       commands.push_back(tasks[k].args);
     }
-  std::size_t done = 0, finished = 0;
-  double finished_wall = 0;  // the finished runs' whole wall times (every invocation)
+  std::size_t done = 0;
+  PoolPace pace(todo.size(), jobs);
   return run_process_pool(commands, jobs, [&](std::size_t c, const ChildExit& e) {
     Task& t = tasks[todo[c]];
     t.code = e.code;
@@ -154,16 +141,12 @@ int run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, cons
     t.cpu = cpu;
     write_times(out / "times.csv", times);
     ++done;
-    if (t.code == 0) {
-      ++finished;
-      finished_wall += t.wall;
-    }
     fmt::print(stderr, "paper {}: [{}/{}] {} {} in {:.0f} s ({:.0f} s CPU){}\n", figure, done, todo.size(),
                t.dir.string(),
                t.code == 0  ? "finished"
                : t.stopped ? "stopped at its checkpoint"
                            : fmt::format("FAILED (exit {})", t.code),
-               e.wall, e.cpu, eta_text(todo.size() - done, finished, finished_wall, jobs));
+               e.wall, e.cpu, pace.ended(t.code == 0, t.wall));
     return t.stopped;
   });
 }

@@ -226,17 +226,18 @@ class Sweep {
 
   // Returns true for a run stopped by a signal at its checkpoint (a signal sent to it
   // alone stops the sweep too: see run_process_pool).
-  bool report(std::size_t i, int code) {
+  bool report(std::size_t i, int code, const std::string& pace = "") {
     const Task& t = tasks_.at(i);
     ++reported_;
     const bool stopped = stopped_at_checkpoint(run_dir(t.point, static_cast<int>(t.run)), code);
     if (stopped) ++stopped_;
     else if (code != 0) ++failed_;
-    fmt::print(stderr, "sweep: [{}/{}] {}/run-{:02} {}\n", reported_, tasks_.size(), points_[t.point].name,
+    fmt::print(stderr, "sweep: [{}/{}] {}/run-{:02} {}{}\n", reported_, tasks_.size(), points_[t.point].name,
                t.run + 1,
                code == 0 ? "finished"
                : stopped ? "stopped at its checkpoint"
-                         : fmt::format("FAILED (exit code {})", code));
+                         : fmt::format("FAILED (exit code {})", code),
+               pace);
     return stopped;
   }
 
@@ -355,8 +356,9 @@ void run_local(Sweep& sweep, int jobs) {
   const int threads = jobs > 1 ? 1 : 0;
   std::vector<std::vector<std::string>> commands;
   for (const auto& args : tasks) commands.push_back(sweep_detail::run_command(args, threads));
+  PoolPace pace(commands.size(), jobs);
   const int sig = run_process_pool(commands, jobs, [&](std::size_t k, const ChildExit& e) {
-    return sweep.report(k, e.code);
+    return sweep.report(k, e.code, pace.ended(e.code == 0, e.wall));
   });
   if (sig != 0) sweep.stopped(sig);
   sweep.finish();

@@ -6,7 +6,10 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <map>
+
+#include <fmt/format.h>
 
 #include "app/commands.hpp"
 #include "app/stop_signal.hpp"
@@ -52,6 +55,20 @@ int run_process_pool(const std::vector<std::vector<std::string>>& commands, int 
     running.erase(it);
     if (on_exit(k, e) && stop == 0) stop = SIGTERM;
   }
+}
+
+std::string PoolPace::ended(bool finished, double wall) {
+  if (to_go_ > 0) --to_go_;
+  if (finished) {
+    ++finished_;
+    finished_wall_ += wall;
+  }
+  if (to_go_ == 0 || finished_ == 0) return "";
+  const double rounds = std::ceil(static_cast<double>(to_go_) / jobs_);
+  const double left = rounds * finished_wall_ / static_cast<double>(finished_);
+  if (left < 60) return fmt::format("; {} to go, under a minute left", to_go_);
+  if (left < 5400) return fmt::format("; {} to go, about {:.0f} min left", to_go_, left / 60);
+  return fmt::format("; {} to go, about {:.1f} h left", to_go_, left / 3600);
 }
 
 RunDirState run_dir_state(const std::filesystem::path& dir, const Config& expected) {

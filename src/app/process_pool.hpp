@@ -23,6 +23,23 @@ struct ChildExit {
 int run_process_pool(const std::vector<std::vector<std::string>>& commands, int jobs,
                      const std::function<bool(std::size_t, const ChildExit&)>& on_exit);
 
+// How long the runs still to go take at the pace of those finished so far, `jobs` at a
+// time; the ones going count as not started, so it errs long by at most one run.
+class PoolPace {
+ public:
+  PoolPace(std::size_t runs, int jobs) : to_go_(runs), jobs_(jobs < 1 ? 1 : jobs) {}
+  // One run ended; `wall` is its whole wall time when it finished (for a resumed run,
+  // summed over its invocations). Returns "; N to go, about T left", or "" when nothing
+  // is left or no run has finished yet.
+  std::string ended(bool finished, double wall);
+
+ private:
+  std::size_t to_go_;
+  int jobs_;
+  std::size_t finished_ = 0;
+  double finished_wall_ = 0;
+};
+
 struct Config;
 
 // A run directory's state for a driver that starts runs again (paper, sweep): finished,
