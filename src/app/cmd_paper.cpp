@@ -154,6 +154,23 @@ int run_pool(std::vector<Task>& tasks, int jobs, const std::string& figure, cons
 
 fs::path paper_script() { return fs::path(GRANSEG_SOURCE_DIR) / "scripts" / "paper_figures.py"; }
 
+// Draws one of paper_figures.py's figures (`kind`) from the given run or mean folders.
+void run_figure_script(const std::string& kind, const fs::path& png, const std::string& title,
+                       const std::vector<fs::path>& data_dirs) {
+  std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), kind, "--out", png.string(),
+                                "--title", title};
+  for (const auto& d : data_dirs) args.push_back(d.string());
+  run_and_wait(args, fmt::format("paper: the figure script ({})", command_line(args)));
+}
+
+// A variant's data: the mean of its runs (written to out/<variant>/mean) or its one run.
+fs::path variant_data(const PaperVariant& v, const std::vector<fs::path>& runs, const fs::path& out) {
+  if (v.runs <= 1) return runs.front();
+  const fs::path mean = out / v.name / "mean";
+  average_runs(runs, mean);
+  return mean;
+}
+
 // ------------------------------------------------------------------ key numbers
 
 std::vector<double> column(const NumericTable& t, const std::string& name) {
@@ -302,9 +319,8 @@ std::string draw_partial(const PaperExperiment& e, const std::vector<Task>& task
   fs::remove(png);
   if (e.figure != PaperFigure::com && e.figure != PaperFigure::flow) return "";
   std::vector<std::string> complete;
-  std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), e.figure == PaperFigure::com ? "com" : "flow",
-                                "--out", png.string(), "--title", ""};
   try {
+    std::vector<fs::path> data_dirs;
     for (std::size_t k = 0; k < e.variants.size(); ++k) {
       std::vector<fs::path> runs;
       bool all = true;
@@ -314,17 +330,13 @@ std::string draw_partial(const PaperExperiment& e, const std::vector<Task>& task
           runs.push_back(t.dir);
         }
       if (!all || runs.empty()) continue;
-      fs::path data = runs.front();
-      if (e.variants[k].runs > 1) {
-        data = out / e.variants[k].name / "mean";
-        average_runs(runs, data);
-      }
-      args.push_back(data.string());
+      data_dirs.push_back(variant_data(e.variants[k], runs, out));
       complete.push_back(e.variants[k].name);
     }
     if (complete.empty()) return "";
-    args[6] = fmt::format("{} (partial: {} of {} curves)", title, complete.size(), e.variants.size());
-    run_and_wait(args, fmt::format("paper: the figure script ({})", command_line(args)));
+    run_figure_script(figure_kind(e.figure), png,
+                      fmt::format("{} (partial: {} of {} curves)", title, complete.size(), e.variants.size()),
+                      data_dirs);
   } catch (const std::exception& ex) {
     return fmt::format("\nThe partial figure was not drawn: {}\n", ex.what());
   }
@@ -450,13 +462,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   }
   for (std::size_t k = 0; k < e.variants.size(); ++k) {
     auto& r = results[k];
-    if (r.runs.empty()) continue;
-    if (e.variants[k].runs > 1) {
-      r.data = out / e.variants[k].name / "mean";
-      average_runs(r.runs, r.data);
-    } else {
-      r.data = r.runs.front();
-    }
+    if (!r.runs.empty()) r.data = variant_data(e.variants[k], r.runs, out);
   }
 
   // ---- figures
@@ -470,12 +476,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   std::string figure_error;  // reported after README.md is written, so the numbers survive
   std::string separator_table;  // separator: the operating sweep's table, from the figure script
   if (!data_dirs.empty()) try {
-    auto script = [&](const std::string& sub, const fs::path& png) {
-      std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), sub, "--out", png.string(),
-                                    "--title", title};
-      for (const auto& d : data_dirs) args.push_back(d.string());
-      run_and_wait(args, fmt::format("paper: the figure script ({})", command_line(args)));
-    };
+    auto script = [&](const std::string& kind, const fs::path& png) { run_figure_script(kind, png, title, data_dirs); };
     switch (e.figure) {
       case PaperFigure::strip:
         render_run_strip(data_dirs.front(), e.strip_cycles, main_png);
