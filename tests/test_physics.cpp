@@ -623,8 +623,9 @@ TEST(PhysicsBase, PaperSawtoothProfile) {
 // index; pairs out of range add nothing), so their forces and torques agree to the
 // last bit. Checked on states reached after a few hundred steps of real dynamics.
 
+// torques: whether the configuration makes torques (no transverse force: none).
 template <int D>
-void expect_paths_agree(const Config& cfg, int steps, const char* label) {
+void expect_paths_agree(const Config& cfg, int steps, const char* label, bool torques = true) {
   EngineParams<D> p = make_engine_params<D>(cfg);
   State<D> s = make_initial_state<D>(cfg, p);
   s.step = 0;  // vibrate from the start
@@ -665,7 +666,8 @@ void expect_paths_agree(const Config& cfg, int steps, const char* label) {
   EXPECT_EQ(bit_diff, 0u) << label;
   // The configuration is a real test: most grains touch something, many have torque.
   EXPECT_GT(touching, f_ref.size() / 2) << label;
-  EXPECT_GT(spinning, f_ref.size() / 4) << label;
+  if (torques) EXPECT_GT(spinning, f_ref.size() / 4) << label;
+  else EXPECT_EQ(spinning, 0u) << label;
 }
 
 Config small_config(int dim) {
@@ -699,6 +701,15 @@ TEST(PhysicsPaths, OptimisedEqualsReference3DCylinder) {
   ASSERT_EQ(p.mapping, BaseMapping::radial);
   ASSERT_TRUE(p.container.cylinder);
   expect_paths_agree<3>(c, 300, "3D cylinder");
+}
+// The paper's 3D case: no transverse force, so the force loop takes its normal-only
+// path (no pair torques stored); the reference computes the full contact anyway.
+TEST(PhysicsPaths, OptimisedEqualsReference3DCylinderNormalOnly) {
+  Config c = small_config(3);
+  c.system.geometry = Geometry::cylinder;
+  c.system.width = 14.0;
+  c.contact.transverse = false;
+  expect_paths_agree<3>(c, 300, "3D cylinder, normal force only", false);
 }
 
 // run_with_skin: the positions and list-rebuild counts after `steps` steps from step

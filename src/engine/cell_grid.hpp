@@ -62,17 +62,36 @@ class CellGrid {
   const std::uint32_t* neighbours_begin(std::uint32_t c) const { return table_.data() + table_start_[c]; }
   const std::uint32_t* neighbours_end(std::uint32_t c) const { return table_.data() + table_start_[c + 1]; }
 
+  // The neighbour cells again, merged into runs of consecutive cells: cells next to
+  // each other along the last axis have consecutive numbers, so their points lie
+  // next to each other in the binned order (slots start(first) .. start(last + 1) - 1).
+  // A scan over runs has a third (3D) of the loops, and of their mispredicted exits,
+  // of a scan cell by cell.
+  struct Run { std::uint32_t first, last; };
+
   // The same lookups through raw pointers, for hot loops that copy the view into
   // thread-private variables (valid until the next bin or configure).
   struct View {
     const std::uint32_t *items, *start, *cell, *table, *table_start;
+    const Run* runs;
+    const std::uint32_t* run_start;
     std::uint32_t cell_of_item(std::size_t i) const { return cell[i]; }
+    const Run* runs_begin(std::uint32_t c) const { return runs + run_start[c]; }
+    const Run* runs_end(std::uint32_t c) const { return runs + run_start[c + 1]; }
+    // The binned order's slots of a run: items[slot] is the point in that slot.
+    std::uint32_t slot_begin(const Run& r) const { return start[r.first]; }
+    std::uint32_t slot_end(const Run& r) const { return start[r.last + 1]; }
     const std::uint32_t* begin(std::uint32_t c) const { return items + start[c]; }
     const std::uint32_t* end(std::uint32_t c) const { return items + start[c + 1]; }
     const std::uint32_t* neighbours_begin(std::uint32_t c) const { return table + table_start[c]; }
     const std::uint32_t* neighbours_end(std::uint32_t c) const { return table + table_start[c + 1]; }
   };
-  View view() const { return {items_.data(), start_.data(), cell_.data(), table_.data(), table_start_.data()}; }
+  View view() const {
+    return {items_.data(), start_.data(), cell_.data(), table_.data(), table_start_.data(),
+            runs_.data(), run_start_.data()};
+  }
+  // Points in the binned order: items(k) is the point in slot k.
+  const std::uint32_t* items() const { return items_.data(); }
 
  private:
   // For every cell, the distinct cells within one step along each axis (itself
@@ -81,6 +100,8 @@ class CellGrid {
   void build_neighbour_table() {
     table_start_.assign(cells_ + 1, 0);
     table_.clear();
+    run_start_.assign(cells_ + 1, 0);
+    runs_.clear();
     std::vector<std::uint32_t> list;
     for (std::size_t c = 0; c < cells_; ++c) {
       int q[K];
@@ -111,6 +132,11 @@ class CellGrid {
       list.erase(std::unique(list.begin(), list.end()), list.end());
       table_.insert(table_.end(), list.begin(), list.end());
       table_start_[c + 1] = static_cast<std::uint32_t>(table_.size());
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        if (k > 0 && list[k] == list[k - 1] + 1) runs_.back().last = list[k];
+        else runs_.push_back({list[k], list[k]});
+      }
+      run_start_[c + 1] = static_cast<std::uint32_t>(runs_.size());
     }
   }
 
@@ -119,6 +145,8 @@ class CellGrid {
   bool periodic_[K]{};
   std::size_t cells_ = 0;
   std::vector<std::uint32_t> start_, items_, cell_, table_start_, table_;
+  std::vector<Run> runs_;
+  std::vector<std::uint32_t> run_start_;
 };
 
 }  // namespace granseg

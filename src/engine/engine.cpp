@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "io/errors.hpp"
 
@@ -100,22 +101,27 @@ template <int D>
   if (sigma - r > max_overlap * sigma) max_overlap = std::max(max_overlap, 1.0 - r / sigma);
 }
 
-// Force on grain i from one partner; accumulates into f and tq.
-template <int D, class Law>
+// Force on grain i from one partner; accumulates into f and tq (with Transverse false,
+// the damping's transverse flag must be off too: only the normal force is computed).
+template <int D, bool Transverse = true, class Law>
 [[gnu::always_inline]] inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>& d, double r2,
                         double sigma, double range2, const Vec<D>& v_ij, const Spin<D>& spin_half,
                         double diameter_i, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
   if (r2 >= range2) return;
   const double r = std::sqrt(r2);
   const Vec<D> n = d * (1.0 / r);
-  const ContactForce<D> c = contact_force(law, damp, n, r, sigma, v_ij, spin_half);
-  f += c.force;
-  tq += c.torque_per_diameter * diameter_i;
+  if constexpr (Transverse) {
+    const ContactForce<D> c = contact_force(law, damp, n, r, sigma, v_ij, spin_half);
+    f += c.force;
+    tq += c.torque_per_diameter * diameter_i;
+  } else {
+    f += n * normal_force(law, damp, n, r, sigma, v_ij);
+  }
   note_overlap(r, sigma, max_overlap);
 }
 
 // Base contact: the base grain has the base velocity, no spin, infinite mass.
-template <int D, class Law, class Map>
+template <int D, bool Transverse = true, class Law, class Map>
 [[gnu::always_inline]] inline void add_base_contact(const Law& law, const DampingParams& damp, const Map& map,
                              const Vec<D>& r_i, const Vec<2>& q_i, const Vec<D>& v_i,
                              const Spin<D>& w_i, double d_i, double s_k, double z_k, double d_b,
@@ -129,8 +135,8 @@ template <int D, class Law, class Map>
   v_ij[D - 1] -= vb;
   const Vec<D> d = map.lift(r_i, q_i, dq);
   // For a torus the lifted separation has the profile-plane length (norm2(dq)).
-  add_contact<D>(law, damp, d, r2, sigma, range * range, v_ij, w_i * (0.5 * d_i), d_i, f, tq,
-                 max_overlap);
+  add_contact<D, Transverse>(law, damp, d, r2, sigma, range * range, v_ij, w_i * (0.5 * d_i), d_i, f,
+                             tq, max_overlap);
 }
 
 }  // namespace
@@ -375,18 +381,28 @@ void Engine<D>::rebuild_grain_lists() {
   // for the fullest one, made the 3D paper bed's pair buffers over 10x larger than needed).
   grain_start_.assign(n + 1, 0);
   scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  slots_.resize(n);
   with_min_image(box, [&](const auto sep) {
 #pragma omp parallel firstprivate(nn, skin, cf, grid, sep)
     {
       const Vec<D>* const pos = s.pos.data();
       const double* const diam = s.diameter.data();
       std::uint32_t* const start = grain_start_.data();
+      GridSlot* const slot = slots_.data();
+      // The grains copied into the grid's binned order, so that a run of cells is one
+      // stretch of memory.
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < nn; ++k) {
+        const std::uint32_t j = grid.items[k];
+        slot[k] = {pos[j], diam[j], j};
+      }
       // The thread's buffer lives on its own stack while it grows (no false sharing
       // of vector headers); its capacity is kept for the next build.
       std::vector<std::uint32_t> mine;
       mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
       std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
       std::int64_t first_row = -1;
+      const double half_cf = cf * 0.5;
 #pragma omp for schedule(static) nowait
       for (std::int64_t ii = 0; ii < nn; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
@@ -399,24 +415,22 @@ void Engine<D>::rebuild_grain_lists() {
         // not without a branch (a test that passes about a third of the time mispredicts
         // about as often as a coin).
         std::size_t candidates = 0;
-        for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn)
-          candidates += static_cast<std::size_t>(grid.end(*cn) - grid.begin(*cn));
+        for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run)
+          candidates += grid.slot_end(*run) - grid.slot_begin(*run);
         if (row + candidates > mine.size()) mine.resize(std::max(2 * mine.size(), row + candidates));
         std::uint32_t* const out = mine.data() + row;
         std::size_t count = 0;
-        for (auto* cn = grid.neighbours_begin(c); cn != grid.neighbours_end(c); ++cn) {
-          const std::uint32_t* const last = grid.end(*cn);
-          // A cell lists its grains in increasing index, and the spatial sort numbers
-          // the grains cell by cell: most cells hold only lower indices (skipped with
-          // one test) or only higher ones.
-          const std::uint32_t* pj = grid.begin(*cn);
-          if (pj == last || last[-1] <= i) continue;
-          while (*pj <= i) ++pj;
-          for (; pj != last; ++pj) {
-            const std::uint32_t j = *pj;
-            const double reach = cf * 0.5 * (di + diam[j]) + skin;
-            out[count] = j;
-            count += norm2(sep(ri, pos[j])) < reach * reach ? 1 : 0;
+        // Every candidate is tested, lower partners too (they fail on j > i): skipping
+        // them cell by cell costs a few unpredictable branches per cell, more than the
+        // tests they save.
+        for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run) {
+          const std::uint32_t last = grid.slot_end(*run);
+          for (std::uint32_t k = grid.slot_begin(*run); k < last; ++k) {
+            const GridSlot& sj = slot[k];
+            const double reach = half_cf * (di + sj.d) + skin;
+            out[count] = sj.index;
+            count += static_cast<std::size_t>(sj.index > i) &
+                     static_cast<std::size_t>(norm2(sep(ri, sj.r)) < reach * reach);
           }
         }
         // Sorted by partner: the force sum then has one order whichever list it came
@@ -448,7 +462,7 @@ void Engine<D>::rebuild_grain_lists() {
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t p = grain_start_[i]; p < grain_start_[i + 1]; ++p) lower_pair_[fill[grain_nbr_[p]]++] = p;
   pair_force_.resize(pairs);
-  pair_torque_.resize(pairs);
+  pair_torque_.resize(p_.damping.transverse ? pairs : 0);
   ++timings_.grain_rebuilds;
 }
 
@@ -534,7 +548,11 @@ void Engine<D>::forces() {
   double overlap = 0;
   // Everything the loops read is private to each thread (firstprivate, and the array
   // pointers below), so no use goes through the closure or OpenMP's shared block.
-  auto kernel = [&](const auto law, const auto map, const auto sep) {
+  // transverse: std::true_type or std::false_type. Without the transverse force no
+  // contact makes a torque, so the pair torques are neither stored nor summed (the
+  // torques stay exactly zero, as they would from summing zeros).
+  auto kernel = [&](const auto law, const auto map, const auto sep, const auto transverse) {
+    constexpr bool Tr = decltype(transverse)::value;
 #pragma omp parallel reduction(max : overlap) firstprivate(n, zb, vb, cf, damp, drag, h, bcap, law, map, sep)
     {
       // Raw array pointers, read once.
@@ -578,14 +596,19 @@ void Engine<D>::forces() {
           // (a data-dependent branch there mispredicts about as often as it is taken).
           if (r2 >= range * range) {
             pf[p] = Vec<D>{};
-            pt[p] = Spin<D>{};
+            if constexpr (Tr) pt[p] = Spin<D>{};
             continue;
           }
           const double r = std::sqrt(r2);
-          const ContactForce<D> c = contact_force(law, damp, d * (1.0 / r), r, sigma, vi - vel[j],
-                                                  (wi + spin[j] * diam[j]) * 0.5);
-          pf[p] = c.force;
-          pt[p] = c.torque_per_diameter;
+          const Vec<D> unit = d * (1.0 / r);
+          if constexpr (Tr) {
+            const ContactForce<D> c =
+                contact_force(law, damp, unit, r, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
+            pf[p] = c.force;
+            pt[p] = c.torque_per_diameter;
+          } else {
+            pf[p] = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
+          }
           note_overlap(r, sigma, overlap);
         }
       }
@@ -600,12 +623,12 @@ void Engine<D>::forces() {
         for (std::uint32_t q = lo_start[i]; q < lo_start[i + 1]; ++q) {
           const std::uint32_t p = lo_pair[q];
           f -= pf[p];
-          tq += pt[p] * di;
+          if constexpr (Tr) tq += pt[p] * di;
         }
         const std::uint32_t row_end = g_start[i + 1];
         for (std::uint32_t p = g_start[i]; p < row_end; ++p) {
           f += pf[p];
-          tq += pt[p] * di;
+          if constexpr (Tr) tq += pt[p] * di;
         }
         if (b_count[i] > 0) {
           const Vec<D> ri = pos[i];
@@ -615,8 +638,8 @@ void Engine<D>::forces() {
           const Spin<D> wi = spin[i];
           for (std::uint32_t k = 0; k < b_count[i]; ++k) {
             const std::uint32_t b = brow[k];
-            add_base_contact<D>(law, damp, map, ri, q, vi, wi, di, base_s[b], base_z[b], base_d, vb, cf, f, tq,
-                                overlap);
+            add_base_contact<D, Tr>(law, damp, map, ri, q, vi, wi, di, base_s[b], base_z[b], base_d, vb, cf, f,
+                                    tq, overlap);
           }
         }
         force[i] = f;
@@ -633,8 +656,12 @@ void Engine<D>::forces() {
   with_min_image(box, [&](const auto sep) {
     std::visit(
         [&](const auto& law) {
-          if (p_.mapping == BaseMapping::radial) kernel(law, RadialMap<D>{}, sep);
-          else kernel(law, PlanarMap<D>{p_.base_period}, sep);
+          auto with_transverse = [&](const auto map) {
+            if (damp.transverse) kernel(law, map, sep, std::true_type{});
+            else kernel(law, map, sep, std::false_type{});
+          };
+          if (p_.mapping == BaseMapping::radial) with_transverse(RadialMap<D>{});
+          else with_transverse(PlanarMap<D>{p_.base_period});
         },
         p_.law);
   });

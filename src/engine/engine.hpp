@@ -117,6 +117,8 @@ class Engine {
   // -0, so only the sign of an exactly zero sum could differ from skipping it.
   std::vector<std::uint32_t> grain_start_, grain_nbr_;
   std::vector<std::vector<std::uint32_t>> scan_rows_;  // per thread: its rows during a build
+  struct GridSlot { Vec<D> r; double d; std::uint32_t index; };
+  std::vector<GridSlot> slots_;  // the grains in the grid's binned order, during a build
   std::vector<std::uint32_t> lower_start_, lower_pair_;
   std::vector<Vec<D>> pair_force_;
   std::vector<Spin<D>> pair_torque_;

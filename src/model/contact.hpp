@@ -28,13 +28,21 @@ struct ContactForce {
   Spin<D> torque_per_diameter;  // torque on i is diameter_i * this; on j, diameter_j * this
 };
 
+// The normal part alone, f_r + f_n (all of the force when the transverse force is
+// off, as in the paper's 3D run: then no torques arise).
+template <NormalLaw Law, int D>
+[[gnu::always_inline]] inline double normal_force(const Law& law, const DampingParams& p, const Vec<D>& n, double r,
+                                                  double sigma, const Vec<D>& v_ij) {
+  return law.magnitude(r, sigma) - p.gamma_n * dot(v_ij, n);
+}
+
 // n: unit vector from j to i; r: centre distance (< range); sigma: mean diameter;
 // v_ij = v_i - v_j; spin_half = (sigma_i w_i + sigma_j w_j) / 2.
 template <NormalLaw Law, int D>
 [[gnu::always_inline]] inline ContactForce<D> contact_force(const Law& law, const DampingParams& p, const Vec<D>& n,
                                      double r, double sigma, const Vec<D>& v_ij,
                                      const Spin<D>& spin_half) {
-  const double normal = law.magnitude(r, sigma) - p.gamma_n * dot(v_ij, n);
+  const double normal = normal_force(law, p, n, r, sigma, v_ij);
   ContactForce<D> out{n * normal, {}};
   if (!p.transverse) return out;
   const Vec<D> u = v_ij - spin_cross(spin_half, n);
