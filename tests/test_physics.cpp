@@ -739,6 +739,11 @@ TEST(PhysicsPaths, TrajectoryIndependentOfSkin) {
   const auto [a, ta] = run_with_skin<2>(c, 0.3, -200, 1200);
   const auto [b, tb] = run_with_skin<2>(c, 1.5, -200, 1200);
   EXPECT_NE(ta.grain_rebuilds, tb.grain_rebuilds);
+  // The fast grains' check kept lists the drift bound would have rebuilt (and, by the
+  // comparison below, they held every pair in range).
+  std::printf("[measured] 2D skin 0.3: %lld rebuilds, %lld avoided\n", static_cast<long long>(ta.grain_rebuilds),
+              static_cast<long long>(ta.grain_rebuilds_avoided));
+  EXPECT_GT(ta.grain_rebuilds_avoided, 0);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
 }
@@ -753,6 +758,9 @@ TEST(PhysicsPaths, CylinderTrajectoryIndependentOfSkin) {
   const auto [a, ta] = run_with_skin<3>(c, 0.3, -100, 700);
   const auto [b, tb] = run_with_skin<3>(c, 1.2, -100, 700);
   EXPECT_NE(ta.base_rebuilds, tb.base_rebuilds);
+  std::printf("[measured] cylinder skin 0.3: %lld rebuilds, %lld avoided\n",
+              static_cast<long long>(ta.grain_rebuilds), static_cast<long long>(ta.grain_rebuilds_avoided));
+  EXPECT_GT(ta.grain_rebuilds_avoided, 0);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
 }

@@ -407,8 +407,24 @@ class Driver {
     info_.extra = {{"grains", static_cast<double>(engine_ ? engine_->state().size() : derived_.grains)},
                    {"gamma", derived_.gamma},
                    {"steps_per_cycle", derived_.steps_per_cycle}};
+    if (engine_ && engine_->timings().steps > 0) add_engine_rates();
     if (status == "finished" && separator()) add_separator_summary();
     write_run_json(dir_ / "run.json", info_);
+  }
+
+  // How fast this invocation's engine went (since the run or its resume started): the
+  // numbers `granseg bench` reports, for the real run.
+  void add_engine_rates() {
+    const StepTimings& t = engine_->timings();
+    const double steps = static_cast<double>(t.steps);
+    const double secs = t.forces + t.neighbours + t.integrate;
+    const double grains = static_cast<double>(std::max<std::size_t>(1, engine_->state().size()));
+    info_.extra.emplace_back("engine_steps", steps);
+    info_.extra.emplace_back("engine_ns_per_grain_step", 1e9 * secs / (steps * grains));
+    info_.extra.emplace_back("engine_share_forces", t.forces / secs);
+    info_.extra.emplace_back("engine_share_neighbours", t.neighbours / secs);
+    info_.extra.emplace_back("steps_per_list_rebuild", steps / static_cast<double>(std::max<std::int64_t>(1, t.grain_rebuilds)));
+    info_.extra.emplace_back("steps_per_base_list_rebuild", steps / static_cast<double>(std::max<std::int64_t>(1, t.base_rebuilds)));
   }
 
   void progress(std::int64_t first, double elapsed) {

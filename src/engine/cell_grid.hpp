@@ -53,6 +53,8 @@ class CellGrid {
     items_.resize(count);
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < count; ++i) items_[fill[cell_[i]]++] = static_cast<std::uint32_t>(i);
+    top_.resize(cells_);
+    for (std::size_t c = 0; c < cells_; ++c) top_[c] = start_[c + 1] > start_[c] ? items_[start_[c + 1] - 1] : 0;
   }
 
   std::size_t cells() const { return cells_; }
@@ -75,12 +77,19 @@ class CellGrid {
     const std::uint32_t *items, *start, *cell, *table, *table_start;
     const Run* runs;
     const std::uint32_t* run_start;
+    const std::uint32_t* top;
     std::uint32_t cell_of_item(std::size_t i) const { return cell[i]; }
     const Run* runs_begin(std::uint32_t c) const { return runs + run_start[c]; }
     const Run* runs_end(std::uint32_t c) const { return runs + run_start[c + 1]; }
     // The binned order's slots of a run: items[slot] is the point in that slot.
     std::uint32_t slot_begin(const Run& r) const { return start[r.first]; }
     std::uint32_t slot_end(const Run& r) const { return start[r.last + 1]; }
+    // The largest point index in a run's cells (0 when they are empty).
+    std::uint32_t top_of(const Run& r) const {
+      std::uint32_t t = top[r.first];
+      for (std::uint32_t c = r.first + 1; c <= r.last; ++c) t = std::max(t, top[c]);
+      return t;
+    }
     const std::uint32_t* begin(std::uint32_t c) const { return items + start[c]; }
     const std::uint32_t* end(std::uint32_t c) const { return items + start[c + 1]; }
     const std::uint32_t* neighbours_begin(std::uint32_t c) const { return table + table_start[c]; }
@@ -88,7 +97,7 @@ class CellGrid {
   };
   View view() const {
     return {items_.data(), start_.data(), cell_.data(), table_.data(), table_start_.data(),
-            runs_.data(), run_start_.data()};
+            runs_.data(), run_start_.data(), top_.data()};
   }
   // Points in the binned order: items(k) is the point in slot k.
   const std::uint32_t* items() const { return items_.data(); }
@@ -147,6 +156,7 @@ class CellGrid {
   std::vector<std::uint32_t> start_, items_, cell_, table_start_, table_;
   std::vector<Run> runs_;
   std::vector<std::uint32_t> run_start_;
+  std::vector<std::uint32_t> top_;  // per cell: its largest point index (0: empty)
 };
 
 }  // namespace granseg

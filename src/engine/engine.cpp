@@ -238,6 +238,10 @@ void Engine<D>::kick_and_drift() {
   for (int a = 0; a < D; ++a) centre[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
   double dc = 0;  // largest squared displacement from the guess
   double db = 0;
+  // Grains more than half a skin from the guess: the bound above counts the worst one
+  // twice, but pairs of two slower grains are safe whatever it says (lists_still_complete).
+  const double half_skin2 = 0.25 * p_.skin * p_.skin;
+  fast_per_thread_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   std::int64_t first_bad = n;
   int any_exit = 0;
   const auto& box = p_.container;
@@ -259,6 +263,8 @@ void Engine<D>::kick_and_drift() {
     const Vec<D>* const bref = base_ref_.data();
     const double* const bslack = base_inv_slack2_.data();
     int* const exit_of = exit_of_.data();
+    std::vector<std::uint32_t>& fast = fast_per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
+    fast.clear();
 #pragma omp for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     vel[i] += force[i] * (h * inv_mass[i]);
@@ -276,7 +282,9 @@ void Engine<D>::kick_and_drift() {
     if (have_refs) {
       const Vec<D> moved = sep(pos[i], gref[i]);
       dg = std::max(dg, norm2(moved));
-      dc = std::max(dc, norm2(moved - centre));
+      const double mc = norm2(moved - centre);
+      dc = std::max(dc, mc);
+      if (mc > half_skin2) fast.push_back(static_cast<std::uint32_t>(i));
       for (int a = 0; a < D; ++a) {
         lo[a] = std::min(lo[a], moved[a]);
         hi[a] = std::max(hi[a], moved[a]);
@@ -294,6 +302,10 @@ void Engine<D>::kick_and_drift() {
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
   grain_drift_ = std::min({2.0 * std::sqrt(dg), 2.0 * std::sqrt(dc), std::sqrt(spread2)});
+  // Static schedule: thread t had the t-th block of grains, so this is ascending.
+  fast_.clear();
+  for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.begin(), f.end());
+  fast_centre_ = centre;
   for (int a = 0; a < D; ++a) {
     drift_centre_prev_[a] = drift_centre_[a];
     drift_centre_[a] = 0.5 * (lo[a] + hi[a]);
@@ -346,7 +358,10 @@ void Engine<D>::maybe_rebuild() {
     lists_valid_ = true;
     return;
   }
-  if (grain_drift_ > p_.skin) rebuild_grain_lists();
+  if (grain_drift_ > p_.skin) {
+    if (lists_still_complete()) ++timings_.grain_rebuilds_avoided;
+    else rebuild_grain_lists();
+  }
   if (max_disp2_base_ > 1.0) rebuild_base_lists();  // already relative to each grain's slack
 }
 
@@ -360,6 +375,49 @@ void Engine<D>::spatial_sort() {
     order.insert(order.end(), grain_grid_.begin(c), grain_grid_.end(c));
   s.permute(order);
   lists_valid_ = false;
+}
+
+// The bound in kick_and_drift says some pair may have come a skin closer, but that
+// needs a grain more than half a skin from the common motion c (the fast ones); any
+// two others are safe. So the lists still hold every pair in range unless some fast
+// grain i is in range of a partner its lists lack. Its slow partners j are within one
+// cell of r_i - c in the grid binned at the build: |(r_i - c) - r_j0| <= |r_i - r_j| +
+// |d_j - c| < range + skin/2. Fast partners are checked pairwise. Only the rebuilds'
+// timing depends on this, never which pairs feel forces.
+template <int D>
+bool Engine<D>::lists_still_complete() const {
+  const auto& s = state_;
+  const std::size_t n = s.size();
+  if (fast_.empty() || fast_.size() > std::max<std::size_t>(64, n / 128)) return fast_.empty();
+  const double cf = cutoff_factor(p_.law);
+  const auto grid = grain_grid_.view();
+  const std::uint32_t* const items = grain_grid_.items();
+  bool complete = true;
+  with_min_image(p_.container, [&](const auto sep) {
+    // Whether pair (a, b), in range now, is listed (row min(a, b) is sorted).
+    auto listed = [&](std::uint32_t a, std::uint32_t b) {
+      const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+      const std::uint32_t* first = grain_nbr_.data() + grain_start_[lo];
+      const std::uint32_t* last = grain_nbr_.data() + grain_start_[lo + 1];
+      return std::binary_search(first, last, hi);
+    };
+    auto in_range = [&](std::uint32_t a, std::uint32_t b) {
+      const double range = cf * 0.5 * (s.diameter[a] + s.diameter[b]);
+      return norm2(sep(s.pos[a], s.pos[b])) < range * range;
+    };
+    for (std::size_t f = 0; f < fast_.size() && complete; ++f) {
+      const std::uint32_t i = fast_[f];
+      const std::uint32_t c = grain_grid_.cell_of(s.pos[i] - fast_centre_);
+      for (auto* run = grid.runs_begin(c); run != grid.runs_end(c) && complete; ++run)
+        for (std::uint32_t k = grid.slot_begin(*run); k < grid.slot_end(*run); ++k) {
+          const std::uint32_t j = items[k];
+          if (j != i && in_range(i, j) && !listed(i, j)) { complete = false; break; }
+        }
+      for (std::size_t g = f + 1; g < fast_.size() && complete; ++g)
+        if (in_range(i, fast_[g]) && !listed(i, fast_[g])) complete = false;
+    }
+  });
+  return complete;
 }
 
 template <int D>
@@ -420,10 +478,12 @@ void Engine<D>::rebuild_grain_lists() {
         if (row + candidates > mine.size()) mine.resize(std::max(2 * mine.size(), row + candidates));
         std::uint32_t* const out = mine.data() + row;
         std::size_t count = 0;
-        // Every candidate is tested, lower partners too (they fail on j > i): skipping
-        // them cell by cell costs a few unpredictable branches per cell, more than the
-        // tests they save.
+        // The spatial sort numbers the grains cell by cell, so most runs hold only
+        // lower partners (skipped whole) or only higher ones; in the others the lower
+        // ones are tested too and fail on j > i (a branch per candidate would
+        // mispredict about as often as it is taken).
         for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run) {
+          if (grid.top_of(*run) <= i) continue;
           const std::uint32_t last = grid.slot_end(*run);
           for (std::uint32_t k = grid.slot_begin(*run); k < last; ++k) {
             const GridSlot& sj = slot[k];

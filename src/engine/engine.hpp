@@ -48,6 +48,9 @@ struct EngineParams {
 struct StepTimings {
   double forces = 0, neighbours = 0, integrate = 0;  // seconds
   std::int64_t grain_rebuilds = 0, base_rebuilds = 0, steps = 0;
+  // Steps at which the drift bound asked for a rebuild but the fast grains' check
+  // showed the lists still complete.
+  std::int64_t grain_rebuilds_avoided = 0;
 };
 
 template <int D>
@@ -90,6 +93,7 @@ class Engine {
   void kick_and_drift();
   void maybe_rebuild();
   void rebuild_grain_lists();
+  bool lists_still_complete() const;
   void rebuild_base_lists();
   void spatial_sort();
   // The forces of the current state; with Kick, each grain's closing half kick too
@@ -130,6 +134,11 @@ class Engine {
   // centres of the last two steps' displacement boxes): the drift bound measures from it.
   double drift_centre_[3] = {0, 0, 0}, drift_centre_prev_[3] = {0, 0, 0};
   double max_disp2_base_ = 0;  // largest (base-frame displacement / slack)^2
+  // Grains more than half a skin from the guess of the common motion (ascending), and
+  // that guess, from the last drift.
+  std::vector<std::uint32_t> fast_;
+  std::vector<std::vector<std::uint32_t>> fast_per_thread_;
+  Vec<D> fast_centre_{};
   bool lists_valid_ = false;
   double max_overlap_ = 0;
   StepTimings timings_;
