@@ -502,7 +502,12 @@ void Engine<D>::rebuild_grain_lists() {
 #pragma omp barrier
 #pragma omp single
       {
-        for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+        std::uint32_t longest = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          longest = std::max(longest, start[i + 1]);
+          start[i + 1] += start[i];
+        }
+        max_row_ = longest;
         grain_nbr_.resize(start[n]);
       }
       if (first_row >= 0)
@@ -637,7 +642,29 @@ void Engine<D>::forces() {
       const double base_d = base.diameter;
       const double g = p_.g;
 
-      // Pass 1: each pair once, into the pair buffers.
+      // Pass 1: each pair once, into the pair buffers; out of range, a zero force (so
+      // that pass 2 sums every entry without a test).
+      auto pair_force = [&](std::uint32_t p, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
+                            const Vec<D>& vi, const Spin<D>& wi) {
+        const double r = std::sqrt(r2);
+        const Vec<D> unit = d * (1.0 / r);
+        if constexpr (Tr) {
+          const ContactForce<D> c =
+              contact_force(law, damp, unit, r, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
+          pf[p] = c.force;
+          pt[p] = c.torque_per_diameter;
+        } else {
+          pf[p] = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
+        }
+        note_overlap(r, sigma, overlap);
+      };
+      // In 3D a row's pairs are first sorted into those in range (kept, with their
+      // separations) and the rest, and the forces follow: about half the listed pairs
+      // are in range, so a branch per pair mispredicts about as often as it is taken.
+      // In 2D the rows are too short for that to pay (measured: 5% slower on saw2d,
+      // 3-5% faster on the paper's 3D bed).
+      struct Hit { Vec<D> d; double r2, sigma; std::uint32_t p, j; };
+      std::vector<Hit> hits(D == 3 ? max_row_ : 0);
 #pragma omp for schedule(static)
       for (std::int64_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
@@ -646,30 +673,29 @@ void Engine<D>::forces() {
         const double di = diam[i];
         const Spin<D> wi = spin[i] * di;
         const std::uint32_t row_end = g_start[i + 1];
+        std::size_t m = 0;
         for (std::uint32_t p = g_start[i]; p < row_end; ++p) {
           const std::uint32_t j = g_nbr[p];
           const Vec<D> d = sep(ri, pos[j]);
           const double sigma = 0.5 * (di + diam[j]);
           const double range = cf * sigma;
           const double r2 = norm2(d);
-          // Out of range: a zero force, so that pass 2 sums every entry without a test
-          // (a data-dependent branch there mispredicts about as often as it is taken).
-          if (r2 >= range * range) {
+          const bool in_range = r2 < range * range;
+          if constexpr (D == 3) {
             pf[p] = Vec<D>{};
             if constexpr (Tr) pt[p] = Spin<D>{};
-            continue;
-          }
-          const double r = std::sqrt(r2);
-          const Vec<D> unit = d * (1.0 / r);
-          if constexpr (Tr) {
-            const ContactForce<D> c =
-                contact_force(law, damp, unit, r, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
-            pf[p] = c.force;
-            pt[p] = c.torque_per_diameter;
+            hits[m] = {d, r2, sigma, p, j};
+            m += in_range ? 1 : 0;
+          } else if (in_range) {
+            pair_force(p, j, d, r2, sigma, vi, wi);
           } else {
-            pf[p] = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
+            pf[p] = Vec<D>{};
+            if constexpr (Tr) pt[p] = Spin<D>{};
           }
-          note_overlap(r, sigma, overlap);
+        }
+        for (std::size_t k = 0; k < m; ++k) {
+          const Hit& hit = hits[k];
+          pair_force(hit.p, hit.j, hit.d, hit.r2, hit.sigma, vi, wi);
         }
       }
       // Pass 2: per grain, gravity (and settling drag), then partners in ascending

@@ -120,6 +120,7 @@ class Engine {
   // out of range holds a zero force, added like the others: x + 0 is x for every x but
   // -0, so only the sign of an exactly zero sum could differ from skipping it.
   std::vector<std::uint32_t> grain_start_, grain_nbr_;
+  std::size_t max_row_ = 0;  // the longest row
   std::vector<std::vector<std::uint32_t>> scan_rows_;  // per thread: its rows during a build
   struct GridSlot { Vec<D> r; double d; std::uint32_t index; };
   std::vector<GridSlot> slots_;  // the grains in the grid's binned order, during a build
