@@ -186,6 +186,14 @@ TEST(Separator, MassBalanceHoldsExactlyAtEverySample) {
   for (const char* key : {"outlet0_throughput", "outlet1_large_share", "recovery_large", "recovery_small",
                           "holdup_small"})
     EXPECT_FALSE(std::isnan(json_number(json, key))) << key << " missing from run.json";
+  // So are the engine's rates for this invocation.
+  EXPECT_GT(json_number(json, "engine_ns_per_grain_step"), 0.0);
+  EXPECT_GE(json_number(json, "steps_per_list_rebuild"), 1.0);
+  EXPECT_GE(json_number(json, "steps_per_base_list_rebuild"), 1.0);
+  for (const char* key : {"engine_share_forces", "engine_share_neighbours"}) {
+    EXPECT_GT(json_number(json, key), 0.0) << key;
+    EXPECT_LT(json_number(json, key), 1.0) << key;
+  }
 
   // --movie turns the run's snapshots into an MP4.
   if (::access("/usr/bin/ffmpeg", X_OK) == 0) {
