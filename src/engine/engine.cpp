@@ -101,6 +101,13 @@ template <int D>
   if (sigma - r > max_overlap * sigma) max_overlap = std::max(max_overlap, 1.0 - r / sigma);
 }
 
+// A pair's interaction range, squared, from its mean diameter sigma: one expression
+// for the force loop and for the lists' completeness check, which must agree to the bit.
+[[gnu::always_inline]] inline double range_squared(double cf, double sigma) {
+  const double range = cf * sigma;
+  return range * range;
+}
+
 // Force on grain i from one partner; accumulates into f and tq (with Transverse false,
 // the damping's transverse flag must be off too: only the normal force is computed).
 template <int D, bool Transverse = true, class Law>
@@ -402,8 +409,8 @@ bool Engine<D>::lists_still_complete() const {
       return std::binary_search(first, last, hi);
     };
     auto in_range = [&](std::uint32_t a, std::uint32_t b) {
-      const double range = cf * 0.5 * (s.diameter[a] + s.diameter[b]);
-      return norm2(sep(s.pos[a], s.pos[b])) < range * range;
+      const double sigma = 0.5 * (s.diameter[a] + s.diameter[b]);
+      return norm2(sep(s.pos[a], s.pos[b])) < range_squared(cf, sigma);
     };
     for (std::size_t f = 0; f < fast_.size() && complete; ++f) {
       const std::uint32_t i = fast_[f];
@@ -678,9 +685,8 @@ void Engine<D>::forces() {
           const std::uint32_t j = g_nbr[p];
           const Vec<D> d = sep(ri, pos[j]);
           const double sigma = 0.5 * (di + diam[j]);
-          const double range = cf * sigma;
           const double r2 = norm2(d);
-          const bool in_range = r2 < range * range;
+          const bool in_range = r2 < range_squared(cf, sigma);
           if constexpr (D == 3) {
             pf[p] = Vec<D>{};
             if constexpr (Tr) pt[p] = Spin<D>{};
