@@ -29,12 +29,15 @@ if(GRANSEG_MPI)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# x86-64-v2: every x86-64 CPU of the last 15 years (inline rounding and popcount).
+set(GRANSEG_ARCH "x86-64-v2" CACHE STRING "x86-64 level to build for (x86-64-v2, x86-64-v3, ...)")
 if(GRANSEG_NATIVE)
   add_compile_options(-march=native)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  # Every x86-64 CPU of the last 15 years: inline rounding (floor) and popcount.
-  add_compile_options(-march=x86-64-v2)
+  add_compile_options(-march=${GRANSEG_ARCH})
 endif()
+# No fused multiply-adds the source does not write: the same bits on every -march.
+add_compile_options(-ffp-contract=off)
 add_compile_options(-g)
 if(GRANSEG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -46,6 +46,18 @@ template <NormalLaw Law, int D>
   ContactForce<D> out{n * normal, {}};
   if (!p.transverse) return out;
   const Vec<D> u = v_ij - spin_cross(spin_half, n);
+  if constexpr (D == 2) {
+    // In the plane the transverse direction is t = (-n_y, n_x): v_s = (u.t) t and
+    // |v_s| = |u.t|, so the force needs no root and no division (and no test for a
+    // zero speed: it is then a signed zero). Swapping i and j negates t and keeps u.t.
+    const Vec<2> t{{-n[1], n[0]}};
+    const double ut = dot(u, t);
+    const double magnitude = std::min(p.mu * std::abs(normal), p.gamma_s * std::abs(ut));
+    const Vec<2> f_s = t * -std::copysign(magnitude, ut);
+    out.force += f_s;
+    out.torque_per_diameter = cross(n, f_s) * -0.5;
+    return out;
+  }
   const Vec<D> v_s = u - n * dot(u, n);
   const double speed = norm(v_s);
   if (speed == 0.0) return out;
