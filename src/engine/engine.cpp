@@ -649,95 +649,133 @@ void Engine<D>::forces() {
       const double base_d = base.diameter;
       const double g = p_.g;
 
-      // Pass 1: each pair once, into the pair buffers; out of range, a zero force (so
-      // that pass 2 sums every entry without a test).
-      auto pair_force = [&](std::uint32_t p, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
-                            const Vec<D>& vi, const Spin<D>& wi) {
+      // Each grain's force is summed in one order whatever the thread count: gravity
+      // (and settling drag), its lower partners in ascending order, its own row (its
+      // higher partners, ascending), then the base. Each thread owns one contiguous
+      // block of grains and sweeps it in ascending order, adding each pair's force to
+      // both grains at once (a grain's lower partners in its block come before it, so
+      // its sum is complete when the sweep reaches it and it can be kicked there). The
+      // pairs that reach into a later block are computed first, into the pair buffers,
+      // and taken from there by both sides in their places in that order. Pairs out of
+      // range add nothing (skipping them leaves the sums' bits as adding zeros would:
+      // a sum that starts at +0 never becomes -0).
+      const int nthreads = omp_get_num_threads();
+      const int t = omp_get_thread_num();
+      const auto block_lo = static_cast<std::uint32_t>(n * t / nthreads);
+      const auto block_hi = static_cast<std::uint32_t>(n * (t + 1) / nthreads);
+      const std::uint32_t first_pair = g_start[block_lo];
+      // The pair (i, j): the force on i and its torque per diameter.
+      struct PairForce { Vec<D> f; Spin<D> t{}; };
+      auto pair_force = [&](std::uint32_t j, const Vec<D>& d, double r2, double sigma, const Vec<D>& vi,
+                            const Spin<D>& wi) {
         const double r = std::sqrt(r2);
         const Vec<D> unit = d * (1.0 / r);
+        PairForce out;
         if constexpr (Tr) {
           const ContactForce<D> c =
               contact_force(law, damp, unit, r, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
-          pf[p] = c.force;
-          pt[p] = c.torque_per_diameter;
+          out.f = c.force;
+          out.t = c.torque_per_diameter;
         } else {
-          pf[p] = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
+          out.f = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
         }
         note_overlap(r, sigma, overlap);
+        return out;
       };
-      // In 3D a row's pairs are first sorted into those in range (kept, with their
-      // separations) and the rest, and the forces follow: about half the listed pairs
-      // are in range, so a branch per pair mispredicts about as often as it is taken.
-      // In 2D the rows are too short for that to pay (measured: 5% slower on saw2d,
-      // 3-5% faster on the paper's 3D bed).
-      struct Hit { Vec<D> d; double r2, sigma; std::uint32_t p, j; };
-      std::vector<Hit> hits(D == 3 ? max_row_ : 0);
-#pragma omp for schedule(static)
-      for (std::int64_t ii = 0; ii < n; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
+      // The first slot of row i whose partner lies beyond this block (rows ascend).
+      auto cross_begin = [&](std::uint32_t i) {
+        std::uint32_t p = g_start[i + 1];
+        while (p > g_start[i] && g_nbr[p - 1] >= block_hi) --p;
+        return p;
+      };
+      // 1. The pairs that cross into a later block.
+      for (std::uint32_t i = block_lo; i < block_hi; ++i) {
         const Vec<D> ri = pos[i];
         const Vec<D> vi = vel[i];
         const double di = diam[i];
         const Spin<D> wi = spin[i] * di;
-        const std::uint32_t row_end = g_start[i + 1];
+        for (std::uint32_t p = cross_begin(i); p < g_start[i + 1]; ++p) {
+          const std::uint32_t j = g_nbr[p];
+          const Vec<D> d = sep(ri, pos[j]);
+          const double sigma = 0.5 * (di + diam[j]);
+          const double r2 = norm2(d);
+          PairForce c{};
+          if (r2 < range_squared(cf, sigma)) c = pair_force(j, d, r2, sigma, vi, wi);
+          pf[p] = c.f;
+          if constexpr (Tr) pt[p] = c.t;
+        }
+      }
+#pragma omp barrier
+      // 2. Each grain's sum starts with gravity and the pairs from earlier blocks (its
+      // first lower partners: they ascend).
+      for (std::uint32_t i = block_lo; i < block_hi; ++i) {
+        Vec<D> f = gravity_and_drag(g, inv_mass[i], vel[i], drag);
+        Spin<D> tq{};
+        const double di = diam[i];
+        for (std::uint32_t q = lo_start[i]; q < lo_start[i + 1]; ++q) {
+          const std::uint32_t p = lo_pair[q];
+          if (p >= first_pair) break;
+          f -= pf[p];
+          if constexpr (Tr) tq += pt[p] * di;
+        }
+        force[i] = f;
+        torque[i] = tq;
+      }
+      // 3. The sweep. In 3D a row's in-range pairs are staged first (about half the
+      // listed ones: a branch per pair would mispredict about as often as it is
+      // taken); in 2D the rows are too short for that to pay (measured: 5% slower on
+      // saw2d, 3-5% faster on the paper's 3D bed).
+      struct Hit { Vec<D> d; double r2, sigma; std::uint32_t j; };
+      std::vector<Hit> hits(D == 3 ? max_row_ : 0);
+      for (std::uint32_t i = block_lo; i < block_hi; ++i) {
+        const Vec<D> ri = pos[i];
+        const Vec<D> vi = vel[i];
+        const double di = diam[i];
+        const Spin<D> wi = spin[i] * di;
+        Vec<D> f = force[i];
+        Spin<D> tq = torque[i];
+        const std::uint32_t cross = cross_begin(i);
+        auto add_pair = [&](std::uint32_t j, const Vec<D>& d, double r2, double sigma) {
+          const PairForce c = pair_force(j, d, r2, sigma, vi, wi);
+          f += c.f;
+          force[j] -= c.f;
+          if constexpr (Tr) {
+            tq += c.t * di;
+            torque[j] += c.t * diam[j];
+          }
+        };
         std::size_t m = 0;
-        for (std::uint32_t p = g_start[i]; p < row_end; ++p) {
+        for (std::uint32_t p = g_start[i]; p < cross; ++p) {
           const std::uint32_t j = g_nbr[p];
           const Vec<D> d = sep(ri, pos[j]);
           const double sigma = 0.5 * (di + diam[j]);
           const double r2 = norm2(d);
           const bool in_range = r2 < range_squared(cf, sigma);
           if constexpr (D == 3) {
-            pf[p] = Vec<D>{};
-            if constexpr (Tr) pt[p] = Spin<D>{};
-            hits[m] = {d, r2, sigma, p, j};
+            hits[m] = {d, r2, sigma, j};
             m += in_range ? 1 : 0;
           } else if (in_range) {
-            pair_force(p, j, d, r2, sigma, vi, wi);
-          } else {
-            pf[p] = Vec<D>{};
-            if constexpr (Tr) pt[p] = Spin<D>{};
+            add_pair(j, d, r2, sigma);
           }
         }
-        for (std::size_t k = 0; k < m; ++k) {
-          const Hit& hit = hits[k];
-          pair_force(hit.p, hit.j, hit.d, hit.r2, hit.sigma, vi, wi);
-        }
-      }
-      // Pass 2: per grain, gravity (and settling drag), then partners in ascending
-      // order, then the base.
-#pragma omp for schedule(static)
-      for (std::int64_t ii = 0; ii < n; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
-        Vec<D> f = gravity_and_drag(g, inv_mass[i], vel[i], drag);
-        Spin<D> tq{};
-        const double di = diam[i];
-        for (std::uint32_t q = lo_start[i]; q < lo_start[i + 1]; ++q) {
-          const std::uint32_t p = lo_pair[q];
-          f -= pf[p];
-          if constexpr (Tr) tq += pt[p] * di;
-        }
-        const std::uint32_t row_end = g_start[i + 1];
-        for (std::uint32_t p = g_start[i]; p < row_end; ++p) {
+        for (std::size_t k = 0; k < m; ++k) add_pair(hits[k].j, hits[k].d, hits[k].r2, hits[k].sigma);
+        for (std::uint32_t p = cross; p < g_start[i + 1]; ++p) {
           f += pf[p];
           if constexpr (Tr) tq += pt[p] * di;
         }
         if (b_count[i] > 0) {
-          const Vec<D> ri = pos[i];
           const Vec<2> q = map.profile(ri, zb);
           const std::uint32_t* brow = b_nbr + i * bcap;
-          const Vec<D> vi = vel[i];
-          const Spin<D> wi = spin[i];
           for (std::uint32_t k = 0; k < b_count[i]; ++k) {
             const std::uint32_t b = brow[k];
-            add_base_contact<D, Tr>(law, damp, map, ri, q, vi, wi, di, base_s[b], base_z[b], base_d, vb, cf, f,
-                                    tq, overlap);
+            add_base_contact<D, Tr>(law, damp, map, ri, q, vi, spin[i], di, base_s[b], base_z[b], base_d, vb, cf,
+                                    f, tq, overlap);
           }
         }
         force[i] = f;
         torque[i] = tq;
-        // Pass 1 is over (the loop's barrier) and pass 2 reads only grain i's own
-        // velocity: the kick can be done in place.
+        // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
+        // read its velocity no more).
         if constexpr (Kick) {
           vel[i] += f * (h * inv_mass[i]);
           spin[i] += tq * (h * inv_inertia[i]);
