@@ -45,19 +45,21 @@ template <NormalLaw Law, int D>
   const double normal = normal_force(law, p, n, r, sigma, v_ij);
   ContactForce<D> out{n * normal, {}};
   if (!p.transverse) return out;
-  const Vec<D> u = v_ij - spin_cross(spin_half, n);
   if constexpr (D == 2) {
-    // In the plane the transverse direction is t = (-n_y, n_x): v_s = (u.t) t and
-    // |v_s| = |u.t|, so the force needs no root and no division (and no test for a
-    // zero speed: it is then a signed zero). Swapping i and j negates t and keeps u.t.
+    // In the plane the transverse direction is t = (-n_y, n_x) and spin_cross(w, n) =
+    // w t, so v_s = (u.t) t with u.t = v_ij.t - spin_half and |v_s| = |u.t|: the force
+    // needs no root and no division (nor a test for a zero speed: then it is a signed
+    // zero), and the torque per diameter, -n x f_s / 2, is copysign(magnitude, u.t) / 2.
+    // Swapping i and j negates t and v_ij and keeps u.t.
     const Vec<2> t{{-n[1], n[0]}};
-    const double ut = dot(u, t);
+    const double ut = dot(v_ij, t) - spin_half;
     const double magnitude = std::min(p.mu * std::abs(normal), p.gamma_s * std::abs(ut));
-    const Vec<2> f_s = t * -std::copysign(magnitude, ut);
-    out.force += f_s;
-    out.torque_per_diameter = cross(n, f_s) * -0.5;
+    const double signed_magnitude = std::copysign(magnitude, ut);
+    out.force -= t * signed_magnitude;
+    out.torque_per_diameter = 0.5 * signed_magnitude;
     return out;
   }
+  const Vec<D> u = v_ij - spin_cross(spin_half, n);
   const Vec<D> v_s = u - n * dot(u, n);
   const double speed = norm(v_s);
   if (speed == 0.0) return out;
