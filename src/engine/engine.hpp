@@ -114,11 +114,10 @@ class Engine {
   int base_cap_ = D == 2 ? 16 : 24;
   // Half lists: row i holds the partners j > i (sorted), compressed: pairs
   // grain_start_[i] .. grain_start_[i + 1] - 1 of grain_nbr_. Each pair's force is
-  // computed once into the pair buffers and then gathered per grain in ascending
-  // partner order (lower partners via lower_*), which is exactly the order, and so the
-  // bits, of a full loop over partners. A listed pair
-  // out of range holds a zero force, added like the others: x + 0 is x for every x but
-  // -0, so only the sign of an exactly zero sum could differ from skipping it.
+  // computed once and added to both grains in ascending partner order (lower partners
+  // first), which is exactly the order, and so the bits, of a full loop over partners;
+  // the pairs that cross thread blocks pass through pair_force_ (lower partners via
+  // lower_*). See forces().
   std::vector<std::uint32_t> grain_start_, grain_nbr_;
   std::size_t max_row_ = 0;  // the longest row
   std::vector<std::vector<std::uint32_t>> scan_rows_;  // per thread: its rows during a build
