@@ -765,6 +765,50 @@ TEST(PhysicsPaths, CylinderTrajectoryIndependentOfSkin) {
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_TRUE(same_bits(a[i], b[i])) << "grain " << i;
 }
 
+// advance(k) starts each next step inside the last one's force sweep (the opening kick
+// and drift of a grain as soon as its force is complete); that must be exactly k calls
+// of step(), whose states are whole steps, on more than one thread (so that pairs cross
+// the sweep's blocks) and through the settling, the spatial sort and the rebuilds.
+template <class T>
+bool same_array_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+template <int D>
+void expect_advance_equals_steps(const Config& c, std::int64_t steps, const char* what) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  EngineParams<D> p = make_engine_params<D>(c);
+  p.sort_every = 300;  // a few spatial sorts in the stretch
+  Engine<D> fused(p, make_initial_state<D>(c, p));
+  Engine<D> single(p, make_initial_state<D>(c, p));
+  fused.advance(steps);
+  for (std::int64_t k = 0; k < steps; ++k) single.step();
+  omp_set_num_threads(saved);
+  const auto& a = fused.state();
+  const auto& b = single.state();
+  EXPECT_EQ(a.step, b.step) << what;
+  EXPECT_GT(fused.timings().grain_rebuilds, 2) << what;
+  EXPECT_TRUE(same_array_bits(a.id, b.id)) << what;
+  EXPECT_TRUE(same_array_bits(a.pos, b.pos)) << what;
+  EXPECT_TRUE(same_array_bits(a.vel, b.vel)) << what;
+  EXPECT_TRUE(same_array_bits(a.spin, b.spin)) << what;
+  EXPECT_TRUE(same_array_bits(a.force, b.force)) << what;
+  EXPECT_TRUE(same_array_bits(a.torque, b.torque)) << what;
+}
+
+TEST(PhysicsPaths, AdvanceEqualsSteppingOneByOne) {
+  const Config walls = small_config(2);
+  expect_advance_equals_steps<2>(walls, 1200, "2D walls");
+  Config periodic = small_config(2);
+  periodic.system.sides = Sides::periodic;
+  expect_advance_equals_steps<2>(periodic, 1200, "2D periodic");
+  Config cyl = small_config(3);
+  cyl.system.geometry = Geometry::cylinder;
+  cyl.system.width = 14.0;
+  expect_advance_equals_steps<3>(cyl, 700, "3D cylinder");
+}
+
 // ---------------------------------------------------------------------------
 // Thread-count independence: each grain's force is summed by one thread in a fixed
 // order and the random numbers are counter-based, so 1, 2 and 4 threads give bitwise

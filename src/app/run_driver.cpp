@@ -248,7 +248,9 @@ class Driver {
     try {
       if (outputs_at_start) outputs(s.step);
       while (s.step < stop_step_) {
-        engine_->step();
+        // Whole stretches between outputs in one call: the engine then starts each next
+        // step inside the last one's force sweep (same bits as step by step).
+        engine_->advance(separator() ? 1 : steps_to_next_output(s.step));
         if (separator()) separator_step(s.step);
         if (s.step >= 0) outputs(s.step);
         if (stop_signal() != 0) {
@@ -293,6 +295,19 @@ class Driver {
       throw StoppedError(fmt::format("{}: {}; checkpointed, `granseg resume {}` carries on", dir_.string(),
                                      stopped_by, dir_.string()),
                          stop_signal());
+  }
+
+  // Steps from `step` to the next one at which outputs() does something, or the run
+  // stops (outputs begin at step 0, after the settling).
+  std::int64_t steps_to_next_output(std::int64_t step) const {
+    // At most a sample period, so that signals and progress are seen as often as before.
+    std::int64_t next = std::min(stop_step_, step + p_sample_);
+    if (step < 0) next = std::min<std::int64_t>(next, 0);
+    else
+      for (std::int64_t p : {p_sample_, p_series_, p_profile_, p_flow_, p_traj_, p_snapshot_, p_ckpt_})
+        next = std::min(next, (step / p + 1) * p);
+    if (step < end_step_) next = std::min(next, end_step_);
+    return std::max<std::int64_t>(1, next - step);
   }
 
   void outputs(std::int64_t step) {

@@ -182,7 +182,7 @@ template <int D>
 std::pair<double, double> Engine<D>::list_sizes() const {
   double g = 0, b = 0;
   if (!grain_start_.empty()) g = grain_start_.back();
-  for (auto c : base_count_) b += c;
+  if (!base_start_.empty()) b = base_start_.back();
   const double n = static_cast<double>(std::max<std::size_t>(1, state_.size()));
   return {g / n, b / n};
 }
@@ -197,13 +197,19 @@ void Engine<D>::compute_forces() {
   rebuild_grain_lists();
   rebuild_base_lists();
   lists_valid_ = true;
-  forces<false>();
+  forces<After::nothing>();
 }
 
 template <int D>
-void Engine<D>::step() {
+void Engine<D>::advance(std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k) one_step(k + 1 < steps);
+}
+
+template <int D>
+void Engine<D>::one_step(bool fuse_next) {
   auto t0 = Clock::now();
-  kick_and_drift();
+  if (drifted_) drifted_ = false;  // done at the end of the last step's force sweep
+  else kick_and_drift();
   ++state_.step;
   state_.time = static_cast<double>(state_.step) * p_.dt;
   timings_.integrate += seconds_since(t0);
@@ -214,112 +220,151 @@ void Engine<D>::step() {
   timings_.neighbours += seconds_since(t0);
 
   // The closing half kick is done grain by grain as each force is complete (so it
-  // counts with the forces).
+  // counts with the forces), and inside advance the next step's opening half kick and
+  // drift as well.
   t0 = Clock::now();
-  forces<true>();
+  if (fuse_next) {
+    forces<After::kick_and_drift>();
+    drifted_ = true;
+  } else {
+    forces<After::kick>();
+  }
   timings_.forces += seconds_since(t0);
   ++timings_.steps;
+}
+
+// The opening half kick and the drift of one grain, with what the rebuild needs to
+// know: how far it has moved since the lists were built.
+template <int D>
+template <class Sep>
+struct Engine<D>::Drift {
+  double h, dt, zb_next, ztop, zfloor, half_skin2;
+  bool have_refs;
+  Vec<D> centre;  // the guess of the bed's common displacement since the build
+  Sep sep;
+  const Container<D>* box;
+  Vec<D>* pos;
+  Vec<D>* vel;
+  Spin<D>* spin;
+  const Vec<D>* force;
+  const Spin<D>* torque;
+  const double* inv_mass;
+  const double* inv_inertia;
+  const Vec<D>* gref;
+  const Vec<D>* bref;
+  const double* bslack;
+  int* exit_of;
+
+  [[gnu::always_inline]] void operator()(std::uint32_t i, DriftTally& t, std::vector<std::uint32_t>& fast) const {
+    vel[i] += force[i] * (h * inv_mass[i]);
+    spin[i] += torque[i] * (h * inv_inertia[i]);
+    pos[i] += vel[i] * dt;
+    const int gone = box->enforce(pos[i], vel[i]);
+    if (gone >= 0) {
+      exit_of[i] = gone;
+      t.any_exit = true;
+      return;
+    }
+    const double z = pos[i][D - 1];
+    // Written so that a NaN fails the test too.
+    if (!(z < ztop && z >= zfloor) || !finite(spin[i])) t.first_bad = std::min<std::int64_t>(t.first_bad, i);
+    if (!have_refs) return;
+    const Vec<D> moved = sep(pos[i], gref[i]);
+    t.dg = std::max(t.dg, norm2(moved));
+    const double mc = norm2(moved - centre);
+    t.dc = std::max(t.dc, mc);
+    if (mc > half_skin2) fast.push_back(i);
+    for (int a = 0; a < D; ++a) {
+      t.lo[a] = std::min(t.lo[a], moved[a]);
+      t.hi[a] = std::max(t.hi[a], moved[a]);
+    }
+    Vec<D> rb = pos[i];
+    rb[D - 1] -= zb_next;
+    t.db = std::max(t.db, norm2(sep(rb, bref[i])) * bslack[i]);
+  }
+};
+
+template <int D>
+template <class Sep>
+typename Engine<D>::template Drift<Sep> Engine<D>::drift_of(Sep sep) {
+  auto& s = state_;
+  Drift<Sep> d{0.5 * p_.dt, p_.dt, p_.base.offset(static_cast<double>(s.step + 1) * p_.dt),
+               p_.container.hi[D - 1], p_.container.lo[D - 1], 0.25 * p_.skin * p_.skin,
+               lists_valid_, Vec<D>{}, sep, &p_.container, s.pos.data(), s.vel.data(), s.spin.data(),
+               s.force.data(), s.torque.data(), s.inv_mass.data(), s.inv_inertia.data(),
+               grain_ref_.data(), base_ref_.data(), base_inv_slack2_.data(), exit_of_.data()};
+  // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
+  // from a guess of the bed's common motion it is tighter than twice the largest
+  // displacement (the base throws the bed up and catches it every cycle) and than the
+  // displacements' bounding box's diagonal (the fastest grains along each axis are
+  // seldom one grain). The guess extrapolates the last two steps' box centres.
+  for (int a = 0; a < D; ++a) d.centre[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
+  return d;
+}
+
+template <int D>
+void Engine<D>::prepare_drift() {
+  const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  fast_per_thread_.resize(threads);
+  for (auto& f : fast_per_thread_) f.clear();
+  drift_tally_.assign(threads, DriftTally{});
+  if (!p_.container.openings.empty()) exit_of_.assign(state_.size(), -1);
+}
+
+// The drift's measures, combined over the threads (max and min: exact in any order).
+template <int D>
+void Engine<D>::finish_drift() {
+  const std::int64_t n = static_cast<std::int64_t>(state_.size());
+  DriftTally all;
+  for (const auto& t : drift_tally_) {
+    all.dg = std::max(all.dg, t.dg);
+    all.dc = std::max(all.dc, t.dc);
+    all.db = std::max(all.db, t.db);
+    for (int a = 0; a < 3; ++a) {
+      all.lo[a] = std::min(all.lo[a], t.lo[a]);
+      all.hi[a] = std::max(all.hi[a], t.hi[a]);
+    }
+    all.first_bad = std::min(all.first_bad, t.first_bad);
+    all.any_exit = all.any_exit || t.any_exit;
+  }
+  // Three bounds on how much closer any pair can have come (twice the largest displacement,
+  // twice the largest one from the guess, the diagonal of the displacements' box); the
+  // smallest counts. The rebuild only depends on them for its timing, never the forces.
+  double spread2 = 0;
+  for (int a = 0; a < D; ++a) spread2 += (all.hi[a] - all.lo[a]) * (all.hi[a] - all.lo[a]);
+  grain_drift_ = std::min({2.0 * std::sqrt(all.dg), 2.0 * std::sqrt(all.dc), std::sqrt(spread2)});
+  // Grains more than half a skin from the guess (lists_still_complete needs them, in
+  // any order).
+  fast_.clear();
+  for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.begin(), f.end());
+  for (int a = 0; a < D; ++a) {
+    fast_centre_[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
+    drift_centre_prev_[a] = drift_centre_[a];
+    drift_centre_[a] = 0.5 * (all.lo[a] + all.hi[a]);
+  }
+  max_disp2_base_ = all.db;
+  if (all.first_bad < n || !std::isfinite(grain_drift_) || !std::isfinite(all.db)) report_bad_state();
+  if (all.any_exit) remove_exited();
 }
 
 // The opening half kick and the drift, grain by grain in one pass.
 template <int D>
 void Engine<D>::kick_and_drift() {
-  auto& s = state_;
-  const double h = 0.5 * p_.dt;
-  const double dt = p_.dt;
-  const double zb_next = p_.base.offset(static_cast<double>(s.step + 1) * dt);
-  const std::int64_t n = static_cast<std::int64_t>(s.size());
-  const bool have_refs = lists_valid_;
-  const double ztop = p_.container.hi[D - 1];
-  const double zfloor = p_.container.lo[D - 1];
-  double dg = 0;  // largest squared displacement
-  // The bounding box of the displacements: the distance between any two grains has
-  // changed by at most its diagonal, however far the bed has moved as a whole (the
-  // base throws it up and catches it every cycle).
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
-  // from a guess of the bed's common motion it is tighter than twice the largest
-  // displacement (the base throws the bed up and catches it every cycle) and than the
-  // box's diagonal (the fastest grains along each axis are seldom one grain).
-  Vec<D> centre{};
-  for (int a = 0; a < D; ++a) centre[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
-  double dc = 0;  // largest squared displacement from the guess
-  double db = 0;
-  // Grains more than half a skin from the guess: the bound above counts the worst one
-  // twice, but pairs of two slower grains are safe whatever it says (lists_still_complete).
-  const double half_skin2 = 0.25 * p_.skin * p_.skin;
-  fast_per_thread_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
-  std::int64_t first_bad = n;
-  int any_exit = 0;
-  const auto& box = p_.container;
-  const bool openings = !box.openings.empty();
-  if (openings) exit_of_.assign(s.size(), -1);
-  with_min_image(box, [&](const auto sep) {
-#pragma omp parallel reduction(max : dg, dc, db, any_exit, hi[:3]) reduction(min : first_bad, lo[:3]) \
-    firstprivate(h, dt, zb_next, n, have_refs, ztop, zfloor, sep, centre)
-  {
-    // Raw array pointers, private to the thread (as in forces()).
-    Vec<D>* const pos = s.pos.data();
-    Vec<D>* const vel = s.vel.data();
-    Spin<D>* const spin = s.spin.data();
-    const Vec<D>* const force = s.force.data();
-    const Spin<D>* const torque = s.torque.data();
-    const double* const inv_mass = s.inv_mass.data();
-    const double* const inv_inertia = s.inv_inertia.data();
-    const Vec<D>* const gref = grain_ref_.data();
-    const Vec<D>* const bref = base_ref_.data();
-    const double* const bslack = base_inv_slack2_.data();
-    int* const exit_of = exit_of_.data();
-    std::vector<std::uint32_t>& fast = fast_per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
-    fast.clear();
+  prepare_drift();
+  const std::int64_t n = static_cast<std::int64_t>(state_.size());
+  with_min_image(p_.container, [&](const auto sep) {
+    const auto drift = drift_of(sep);
+#pragma omp parallel firstprivate(drift, n)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      DriftTally tally;
+      std::vector<std::uint32_t>& fast = fast_per_thread_[t];
 #pragma omp for schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
-    vel[i] += force[i] * (h * inv_mass[i]);
-    spin[i] += torque[i] * (h * inv_inertia[i]);
-    pos[i] += vel[i] * dt;
-    const int gone = box.enforce(pos[i], vel[i]);
-    if (gone >= 0) {
-      exit_of[i] = gone;
-      any_exit = 1;
-      continue;
+      for (std::int64_t i = 0; i < n; ++i) drift(static_cast<std::uint32_t>(i), tally, fast);
+      drift_tally_[t] = tally;
     }
-    const double z = pos[i][D - 1];
-    // Written so that a NaN fails the test too.
-    if (!(z < ztop && z >= zfloor) || !finite(spin[i])) first_bad = std::min(first_bad, i);
-    if (have_refs) {
-      const Vec<D> moved = sep(pos[i], gref[i]);
-      dg = std::max(dg, norm2(moved));
-      const double mc = norm2(moved - centre);
-      dc = std::max(dc, mc);
-      if (mc > half_skin2) fast.push_back(static_cast<std::uint32_t>(i));
-      for (int a = 0; a < D; ++a) {
-        lo[a] = std::min(lo[a], moved[a]);
-        hi[a] = std::max(hi[a], moved[a]);
-      }
-      Vec<D> rb = pos[i];
-      rb[D - 1] -= zb_next;
-      db = std::max(db, norm2(sep(rb, bref[i])) * bslack[i]);
-    }
-  }
-  }
   });
-  // Three bounds on how much closer any pair can have come (twice the largest displacement,
-  // twice the largest one from the guess, the diagonal of the displacements' box); the
-  // smallest counts. The rebuild only depends on them for its timing, never the forces.
-  double spread2 = 0;
-  for (int a = 0; a < D; ++a) spread2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
-  grain_drift_ = std::min({2.0 * std::sqrt(dg), 2.0 * std::sqrt(dc), std::sqrt(spread2)});
-  // Static schedule: thread t had the t-th block of grains, so this is ascending.
-  fast_.clear();
-  for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.begin(), f.end());
-  fast_centre_ = centre;
-  for (int a = 0; a < D; ++a) {
-    drift_centre_prev_[a] = drift_centre_[a];
-    drift_centre_[a] = 0.5 * (lo[a] + hi[a]);
-  }
-  max_disp2_base_ = db;
-  if (first_bad < n || !std::isfinite(grain_drift_) || !std::isfinite(db)) report_bad_state();
-  if (any_exit) remove_exited();
+  finish_drift();
 }
 
 template <int D>
@@ -365,7 +410,9 @@ void Engine<D>::maybe_rebuild() {
     lists_valid_ = true;
     return;
   }
-  if (grain_drift_ > p_.skin) {
+  if (block_start_.size() != static_cast<std::size_t>(std::max(1, omp_get_max_threads())) + 1) {
+    rebuild_grain_lists();  // the thread count changed: new blocks for the sweep
+  } else if (grain_drift_ > p_.skin) {
     if (lists_still_complete()) ++timings_.grain_rebuilds_avoided;
     else rebuild_grain_lists();
   }
@@ -523,18 +570,39 @@ void Engine<D>::rebuild_grain_lists() {
       mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
     }
   });
-  // The transpose: for each grain, the pairs in which it is the higher partner, in
-  // ascending order of the lower one (rows are visited in ascending i).
-  const std::size_t pairs = grain_start_[n];
-  lower_start_.assign(n + 1, 0);
-  for (std::size_t p = 0; p < pairs; ++p) ++lower_start_[grain_nbr_[p] + 1];
-  for (std::size_t i = 0; i < n; ++i) lower_start_[i + 1] += lower_start_[i];
-  lower_pair_.resize(pairs);
-  std::vector<std::uint32_t> fill(lower_start_.begin(), lower_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t p = grain_start_[i]; p < grain_start_[i + 1]; ++p) lower_pair_[fill[grain_nbr_[p]]++] = p;
-  pair_force_.resize(pairs);
-  pair_torque_.resize(p_.damping.transverse ? pairs : 0);
+  // The sweep's blocks, one per thread, and the pairs that cross from one into a later
+  // one (few: those near the blocks' ends), seen from both partners.
+  const std::size_t blocks = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  block_start_.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b) block_start_[b] = static_cast<std::uint32_t>(n * b / blocks);
+  cross_slot_.resize(n);
+  cross_index_.resize(n + 1);
+  cross_index_[0] = 0;
+  lower_cross_.clear();
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint32_t hi = block_start_[b + 1];
+    for (std::uint32_t i = block_start_[b]; i < hi; ++i) {
+      std::uint32_t p = grain_start_[i + 1];
+      while (p > grain_start_[i] && grain_nbr_[p - 1] >= hi) --p;
+      cross_slot_[i] = p;
+      cross_index_[i + 1] = cross_index_[i] + (grain_start_[i + 1] - p);
+      for (std::uint32_t q = p; q < grain_start_[i + 1]; ++q)
+        lower_cross_.push_back({grain_nbr_[q], cross_index_[i] + (q - p)});
+    }
+  }
+  // By higher partner, then by lower partner (q ascends with it).
+  std::sort(lower_cross_.begin(), lower_cross_.end(),
+            [](const LowerCross& x, const LowerCross& y) { return x.j != y.j ? x.j < y.j : x.q < y.q; });
+  lower_block_.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b)
+    lower_block_[b] = static_cast<std::uint32_t>(
+        std::lower_bound(lower_cross_.begin(), lower_cross_.end(), block_start_[b],
+                         [](const LowerCross& x, std::uint32_t j) { return x.j < j; }) -
+        lower_cross_.begin());
+  const std::size_t crossing = cross_index_[n];
+  pair_force_.resize(crossing);
+  pair_torque_.resize(p_.damping.transverse ? crossing : 0);
+  hits_.resize(blocks);
   ++timings_.grain_rebuilds;
 }
 
@@ -545,7 +613,7 @@ void Engine<D>::rebuild_base_lists() {
   const double zb = base_offset();
   base_ref_ = s.pos;
   for (auto& r : base_ref_) r[D - 1] -= zb;
-  base_count_.assign(n, 0);
+  base_start_.assign(n + 1, 0);
   // Base grains never move in the base frame, so a grain's list stays complete until
   // the grain itself has moved a full skin (not half, as for two moving grains); a
   // grain above the base's reach may move that much further. Stored as 1 / slack^2.
@@ -555,7 +623,7 @@ void Engine<D>::rebuild_base_lists() {
   const double top = p_.base.top();
   while (true) {
     const auto cap = static_cast<std::size_t>(base_cap_);
-    base_nbr_.resize(n * cap);
+    base_scratch_.resize(n * cap);
     bool overflow = false;
     const std::int64_t nn = static_cast<std::int64_t>(n);
     auto build = [&](const auto& map) {
@@ -568,7 +636,7 @@ void Engine<D>::rebuild_base_lists() {
         base_inv_slack2_[i] = 1.0 / (slack * slack);
         std::uint32_t count = 0;
         if (q[1] < top + reach) {
-          std::uint32_t* row = base_nbr_.data() + i * cap;
+          std::uint32_t* row = base_scratch_.data() + i * cap;
           const std::uint32_t c = base_grid_.cell_of(q);
           for (auto* cn = base_grid_.neighbours_begin(c); cn != base_grid_.neighbours_end(c); ++cn) {
             for (auto* pk = base_grid_.begin(*cn); pk != base_grid_.end(*cn); ++pk) {
@@ -582,13 +650,27 @@ void Engine<D>::rebuild_base_lists() {
           }
           std::sort(row, row + count);
         }
-        base_count_[i] = count;
+        base_start_[i + 1] = count;
       }
     };
     if (p_.mapping == BaseMapping::radial) build(RadialMap<D>{});
     else build(PlanarMap<D>{p_.base_period});
     if (!overflow) break;
     base_cap_ *= 2;
+  }
+  // Compressed: the rows of consecutive grains next to each other (the force sweep reads
+  // them in order; rows at a fixed stride, mostly empty, cost a cache miss each in a
+  // large bed: 13% of a 10^5-grain sweep's samples sat on that load).
+  for (std::size_t i = 0; i < n; ++i) base_start_[i + 1] += base_start_[i];
+  base_nbr_.resize(base_start_[n]);
+  const auto cap = static_cast<std::size_t>(base_cap_);
+  const std::int64_t nn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < nn; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    std::copy(base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap),
+              base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap + (base_start_[i + 1] - base_start_[i])),
+              base_nbr_.begin() + base_start_[i]);
   }
   ++timings_.base_rebuilds;
 }
@@ -604,10 +686,9 @@ double Engine<D>::settle_drag_now() const {
 }
 
 template <int D>
-template <bool Kick>
+template <typename Engine<D>::After Then>
 void Engine<D>::forces() {
   auto& s = state_;
-  const std::int64_t n = static_cast<std::int64_t>(s.size());
   const double zb = base_offset();
   const double vb = base_velocity();
   const double cf = cutoff_factor(p_.law);
@@ -616,7 +697,13 @@ void Engine<D>::forces() {
   const auto& base = p_.base;
   const double drag = settle_drag_now();
   const double h = 0.5 * p_.dt;
-  const auto bcap = static_cast<std::size_t>(base_cap_);
+  const auto blocks = static_cast<int>(block_start_.size()) - 1;
+  constexpr bool Kick = Then != After::nothing;
+  constexpr bool Drifting = Then == After::kick_and_drift;
+  if (hits_.size() < static_cast<std::size_t>(std::max(1, omp_get_max_threads())))
+    hits_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  if constexpr (Drifting) prepare_drift();
+  worst_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), WorstContact{});
   double overlap = 0;
   // Everything the loops read is private to each thread (firstprivate, and the array
   // pointers below), so no use goes through the closure or OpenMP's shared block.
@@ -625,7 +712,9 @@ void Engine<D>::forces() {
   // torques stay exactly zero, as they would from summing zeros).
   auto kernel = [&](const auto law, const auto map, const auto sep, const auto transverse) {
     constexpr bool Tr = decltype(transverse)::value;
-#pragma omp parallel reduction(max : overlap) firstprivate(n, zb, vb, cf, damp, drag, h, bcap, law, map, sep)
+    const auto drift = drift_of(sep);
+#pragma omp parallel reduction(max : overlap) \
+    firstprivate(zb, vb, cf, damp, drag, h, blocks, law, map, sep, drift)
     {
       // Raw array pointers, read once.
       const Vec<D>* const pos = s.pos.data();
@@ -638,36 +727,42 @@ void Engine<D>::forces() {
       Spin<D>* const torque = s.torque.data();
       const std::uint32_t* const g_start = grain_start_.data();
       const std::uint32_t* const g_nbr = grain_nbr_.data();
-      const std::uint32_t* const lo_start = lower_start_.data();
-      const std::uint32_t* const lo_pair = lower_pair_.data();
+      const std::uint32_t* const x_slot = cross_slot_.data();
+      const std::uint32_t* const x_index = cross_index_.data();
+      const LowerCross* const lower = lower_cross_.data();
+      const std::uint32_t* const lower_block = lower_block_.data();
+      const std::uint32_t* const block_start = block_start_.data();
       Vec<D>* const pf = pair_force_.data();
       Spin<D>* const pt = pair_torque_.data();
-      const std::uint32_t* const b_count = base_count_.data();
+      const std::uint32_t* const b_start = base_start_.data();
       const std::uint32_t* const b_nbr = base_nbr_.data();
       const double* const base_s = base.s.data();
       const double* const base_z = base.z.data();
       const double base_d = base.diameter;
       const double g = p_.g;
+      const int nthreads = omp_get_num_threads();
+      const int t = omp_get_thread_num();
+      DriftTally tally;
+      std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)] : nullptr;
+      std::vector<Hit>& hits = hits_[static_cast<std::size_t>(t)];
+      if (D == 3 && hits.size() < max_row_) hits.resize(max_row_);
 
       // Each grain's force is summed in one order whatever the thread count: gravity
       // (and settling drag), its lower partners in ascending order, its own row (its
-      // higher partners, ascending), then the base. Each thread owns one contiguous
-      // block of grains and sweeps it in ascending order, adding each pair's force to
-      // both grains at once (a grain's lower partners in its block come before it, so
-      // its sum is complete when the sweep reaches it and it can be kicked there). The
-      // pairs that reach into a later block are computed first, into the pair buffers,
-      // and taken from there by both sides in their places in that order. Pairs out of
-      // range add nothing (skipping them leaves the sums' bits as adding zeros would:
-      // a sum that starts at +0 never becomes -0).
-      const int nthreads = omp_get_num_threads();
-      const int t = omp_get_thread_num();
-      const auto block_lo = static_cast<std::uint32_t>(n * t / nthreads);
-      const auto block_hi = static_cast<std::uint32_t>(n * (t + 1) / nthreads);
-      const std::uint32_t first_pair = g_start[block_lo];
+      // higher partners, ascending), then the base. Each thread sweeps its blocks of
+      // grains (one per thread, fixed at the list build) in ascending order, adding each
+      // pair's force to both grains at once (a grain's lower partners in its block come
+      // before it, so its sum is complete when the sweep reaches it, and it can be kicked
+      // and drifted there: nothing reads it later in the sweep). The pairs that reach into
+      // a later block are computed first, into the pair buffers, and taken from there by
+      // both sides in their places in that order. Pairs out of range add nothing
+      // (skipping them leaves the sums' bits as adding zeros would: a sum that starts at
+      // +0 never becomes -0).
       // The pair (i, j): the force on i and its torque per diameter.
       struct PairForce { Vec<D> f; Spin<D> t{}; };
-      auto pair_force = [&](std::uint32_t j, const Vec<D>& d, double r2, double sigma, const Vec<D>& vi,
-                            const Spin<D>& wi) {
+      WorstContact worst;
+      auto pair_force = [&](std::uint32_t i, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
+                            const Vec<D>& vi, const Spin<D>& wi) {
         const double r = std::sqrt(r2);
         const Vec<D> unit = d * (1.0 / r);
         PairForce out;
@@ -679,108 +774,108 @@ void Engine<D>::forces() {
         } else {
           out.f = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
         }
+        const double before = overlap;
         note_overlap(r, sigma, overlap);
+        if (overlap != before) worst = {overlap, i, j, false};
         return out;
       };
-      // The first slot of row i whose partner lies beyond this block (rows ascend).
-      auto cross_begin = [&](std::uint32_t i) {
-        std::uint32_t p = g_start[i + 1];
-        while (p > g_start[i] && g_nbr[p - 1] >= block_hi) --p;
-        return p;
-      };
       // 1. The pairs that cross into a later block.
-      for (std::uint32_t i = block_lo; i < block_hi; ++i) {
-        const Vec<D> ri = pos[i];
-        const Vec<D> vi = vel[i];
-        const double di = diam[i];
-        const Spin<D> wi = spin[i] * di;
-        for (std::uint32_t p = cross_begin(i); p < g_start[i + 1]; ++p) {
-          const std::uint32_t j = g_nbr[p];
-          const Vec<D> d = sep(ri, pos[j]);
-          const double sigma = 0.5 * (di + diam[j]);
-          const double r2 = norm2(d);
-          PairForce c{};
-          if (r2 < range_squared(cf, sigma)) c = pair_force(j, d, r2, sigma, vi, wi);
-          pf[p] = c.f;
-          if constexpr (Tr) pt[p] = c.t;
+      for (int b = t; b < blocks; b += nthreads) {
+        for (std::uint32_t i = block_start[b]; i < block_start[b + 1]; ++i) {
+          const Vec<D> ri = pos[i];
+          const Vec<D> vi = vel[i];
+          const double di = diam[i];
+          const Spin<D> wi = spin[i] * di;
+          std::uint32_t q = x_index[i];
+          for (std::uint32_t p = x_slot[i]; p < g_start[i + 1]; ++p, ++q) {
+            const std::uint32_t j = g_nbr[p];
+            const Vec<D> d = sep(ri, pos[j]);
+            const double sigma = 0.5 * (di + diam[j]);
+            const double r2 = norm2(d);
+            PairForce c{};
+            if (r2 < range_squared(cf, sigma)) c = pair_force(i, j, d, r2, sigma, vi, wi);
+            pf[q] = c.f;
+            if constexpr (Tr) pt[q] = c.t;
+          }
         }
       }
 #pragma omp barrier
-      // 2. Each grain's sum starts with gravity and the pairs from earlier blocks (its
-      // first lower partners: they ascend).
-      for (std::uint32_t i = block_lo; i < block_hi; ++i) {
-        Vec<D> f = gravity_and_drag(g, inv_mass[i], vel[i], drag);
-        Spin<D> tq{};
-        const double di = diam[i];
-        for (std::uint32_t q = lo_start[i]; q < lo_start[i + 1]; ++q) {
-          const std::uint32_t p = lo_pair[q];
-          if (p >= first_pair) break;
-          f -= pf[p];
-          if constexpr (Tr) tq += pt[p] * di;
+      for (int b = t; b < blocks; b += nthreads) {
+        const std::uint32_t block_lo = block_start[b], block_hi = block_start[b + 1];
+        // 2. Each grain's sum starts with gravity and the pairs from earlier blocks (its
+        // first lower partners: they ascend).
+        for (std::uint32_t i = block_lo; i < block_hi; ++i) {
+          force[i] = gravity_and_drag(g, inv_mass[i], vel[i], drag);
+          torque[i] = Spin<D>{};
         }
-        force[i] = f;
-        torque[i] = tq;
+        for (std::uint32_t e = lower_block[b]; e < lower_block[b + 1]; ++e) {
+          const LowerCross x = lower[e];
+          force[x.j] -= pf[x.q];
+          if constexpr (Tr) torque[x.j] += pt[x.q] * diam[x.j];
+        }
+        // 3. The sweep. In 3D a row's in-range pairs are staged first (about half the
+        // listed ones: a branch per pair would mispredict about as often as it is
+        // taken); in 2D the rows are too short for that to pay (measured: 5% slower on
+        // saw2d, 3-5% faster on the paper's 3D bed).
+        for (std::uint32_t i = block_lo; i < block_hi; ++i) {
+          const Vec<D> ri = pos[i];
+          const Vec<D> vi = vel[i];
+          const double di = diam[i];
+          const Spin<D> wi = spin[i] * di;
+          Vec<D> f = force[i];
+          Spin<D> tq = torque[i];
+          const std::uint32_t cross = x_slot[i];
+          auto add_pair = [&](std::uint32_t j, const Vec<D>& d, double r2, double sigma) {
+            const PairForce c = pair_force(i, j, d, r2, sigma, vi, wi);
+            f += c.f;
+            force[j] -= c.f;
+            if constexpr (Tr) {
+              tq += c.t * di;
+              torque[j] += c.t * diam[j];
+            }
+          };
+          std::size_t m = 0;
+          for (std::uint32_t p = g_start[i]; p < cross; ++p) {
+            const std::uint32_t j = g_nbr[p];
+            const Vec<D> d = sep(ri, pos[j]);
+            const double sigma = 0.5 * (di + diam[j]);
+            const double r2 = norm2(d);
+            const bool in_range = r2 < range_squared(cf, sigma);
+            if constexpr (D == 3) {
+              hits[m] = {d, r2, sigma, j};
+              m += in_range ? 1 : 0;
+            } else if (in_range) {
+              add_pair(j, d, r2, sigma);
+            }
+          }
+          for (std::size_t k = 0; k < m; ++k) add_pair(hits[k].j, hits[k].d, hits[k].r2, hits[k].sigma);
+          for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
+            f += pf[q];
+            if constexpr (Tr) tq += pt[q] * di;
+          }
+          if (b_start[i + 1] > b_start[i]) {
+            const double before = overlap;
+            const Vec<2> qi = map.profile(ri, zb);
+            for (std::uint32_t k = b_start[i]; k < b_start[i + 1]; ++k) {
+              const std::uint32_t bk = b_nbr[k];
+              add_base_contact<D, Tr>(law, damp, map, ri, qi, vi, spin[i], di, base_s[bk], base_z[bk], base_d,
+                                      vb, cf, f, tq, overlap);
+            }
+            if (overlap != before) worst = {overlap, i, 0, true};
+          }
+          force[i] = f;
+          torque[i] = tq;
+          // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
+          // read its velocity no more), and inside advance start its next step.
+          if constexpr (Kick) {
+            vel[i] += f * (h * inv_mass[i]);
+            spin[i] += tq * (h * inv_inertia[i]);
+          }
+          if constexpr (Drifting) drift(i, tally, *fast);
+        }
       }
-      // 3. The sweep. In 3D a row's in-range pairs are staged first (about half the
-      // listed ones: a branch per pair would mispredict about as often as it is
-      // taken); in 2D the rows are too short for that to pay (measured: 5% slower on
-      // saw2d, 3-5% faster on the paper's 3D bed).
-      struct Hit { Vec<D> d; double r2, sigma; std::uint32_t j; };
-      std::vector<Hit> hits(D == 3 ? max_row_ : 0);
-      for (std::uint32_t i = block_lo; i < block_hi; ++i) {
-        const Vec<D> ri = pos[i];
-        const Vec<D> vi = vel[i];
-        const double di = diam[i];
-        const Spin<D> wi = spin[i] * di;
-        Vec<D> f = force[i];
-        Spin<D> tq = torque[i];
-        const std::uint32_t cross = cross_begin(i);
-        auto add_pair = [&](std::uint32_t j, const Vec<D>& d, double r2, double sigma) {
-          const PairForce c = pair_force(j, d, r2, sigma, vi, wi);
-          f += c.f;
-          force[j] -= c.f;
-          if constexpr (Tr) {
-            tq += c.t * di;
-            torque[j] += c.t * diam[j];
-          }
-        };
-        std::size_t m = 0;
-        for (std::uint32_t p = g_start[i]; p < cross; ++p) {
-          const std::uint32_t j = g_nbr[p];
-          const Vec<D> d = sep(ri, pos[j]);
-          const double sigma = 0.5 * (di + diam[j]);
-          const double r2 = norm2(d);
-          const bool in_range = r2 < range_squared(cf, sigma);
-          if constexpr (D == 3) {
-            hits[m] = {d, r2, sigma, j};
-            m += in_range ? 1 : 0;
-          } else if (in_range) {
-            add_pair(j, d, r2, sigma);
-          }
-        }
-        for (std::size_t k = 0; k < m; ++k) add_pair(hits[k].j, hits[k].d, hits[k].r2, hits[k].sigma);
-        for (std::uint32_t p = cross; p < g_start[i + 1]; ++p) {
-          f += pf[p];
-          if constexpr (Tr) tq += pt[p] * di;
-        }
-        if (b_count[i] > 0) {
-          const Vec<2> q = map.profile(ri, zb);
-          const std::uint32_t* brow = b_nbr + i * bcap;
-          for (std::uint32_t k = 0; k < b_count[i]; ++k) {
-            const std::uint32_t b = brow[k];
-            add_base_contact<D, Tr>(law, damp, map, ri, q, vi, spin[i], di, base_s[b], base_z[b], base_d, vb, cf,
-                                    f, tq, overlap);
-          }
-        }
-        force[i] = f;
-        torque[i] = tq;
-        // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
-        // read its velocity no more).
-        if constexpr (Kick) {
-          vel[i] += f * (h * inv_mass[i]);
-          spin[i] += tq * (h * inv_inertia[i]);
-        }
-      }
+      if constexpr (Drifting) drift_tally_[static_cast<std::size_t>(t)] = tally;
+      worst_[static_cast<std::size_t>(t)] = worst;
     }
   };
   with_min_image(box, [&](const auto sep) {
@@ -796,23 +891,20 @@ void Engine<D>::forces() {
         p_.law);
   });
   max_overlap_ = overlap;
-  if (overlap > p_.max_overlap) report_overlap();
+  if (overlap > p_.max_overlap) {
+    // The worst contact (the first thread's on a tie), named from before the drift.
+    const WorstContact* w = &worst_[0];
+    for (const auto& c : worst_) if (c.overlap > w->overlap) w = &c;
+    report_overlap(*w);
+  }
+  if constexpr (Drifting) finish_drift();
 }
 
 template <int D>
-void Engine<D>::report_overlap() const {
-  // Find the worst contact again (rare, so a plain loop over the lists).
+void Engine<D>::report_overlap(const WorstContact& w) const {
   const auto& s = state_;
-  double worst = -1;
-  std::string who;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    for (std::uint32_t p = grain_start_[i]; p < grain_start_[i + 1]; ++p) {
-      const std::uint32_t j = grain_nbr_[p];
-      const double sigma = 0.5 * (s.diameter[i] + s.diameter[j]);
-      const double ov = 1.0 - norm(p_.container.separation(s.pos[i], s.pos[j])) / sigma;
-      if (ov > worst) { worst = ov; who = fmt::format("grains id {} and id {}", s.id[i], s.id[j]); }
-    }
-  if (worst < p_.max_overlap) who = "a grain and the base";
+  const std::string who = w.base ? fmt::format("grain id {} and the base", s.id[w.i])
+                                 : fmt::format("grains id {} and id {}", s.id[w.i], s.id[w.j]);
   throw InstabilityError(fmt::format(
       "step {} (time {:.6g}): {} overlap by {:.0f}% of their mean diameter (dt too large for the "
       "contact stiffness?)", s.step, s.time, who, 100.0 * max_overlap_));

@@ -6,6 +6,7 @@
 // displacements), forces at the new positions with the half-step velocities, half kick.
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <variant>
@@ -60,8 +61,12 @@ class Engine {
   // current positions and velocities (a restart); otherwise they are computed.
   Engine(EngineParams<D> params, State<D> state, bool forces_valid = false);
 
-  void step();
-  void advance(std::int64_t steps) { for (std::int64_t k = 0; k < steps; ++k) step(); }
+  void step() { advance(1); }
+  // `steps` steps. Between two of them the opening half kick and drift of the next are
+  // done inside the force sweep (each grain's as soon as its force is complete): the
+  // same arithmetic, so the same bits as step() repeated, in one pass over the grains
+  // fewer. The state is a whole step's only when advance returns.
+  void advance(std::int64_t steps);
 
   State<D>& state() { return state_; }
   const State<D>& state() const { return state_; }
@@ -90,7 +95,21 @@ class Engine {
   void compute_forces_reference();
 
  private:
+  // Per thread: what the drift measured, combined after the parallel region.
+  struct alignas(64) DriftTally {
+    double dg = 0, dc = 0, db = 0;  // largest squared displacements (see kick_and_drift)
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    std::int64_t first_bad = std::numeric_limits<std::int64_t>::max();
+    bool any_exit = false;
+  };
+  template <class Sep>
+  struct Drift;
+  template <class Sep>
+  Drift<Sep> drift_of(Sep sep);
+  void prepare_drift();
+  void finish_drift();
   void kick_and_drift();
+  void one_step(bool fuse_next);
   void maybe_rebuild();
   void rebuild_grain_lists();
   bool lists_still_complete() const;
@@ -98,13 +117,17 @@ class Engine {
   void spatial_sort();
   // The forces of the current state; with Kick, each grain's closing half kick too
   // (one pass over the grains fewer).
-  template <bool Kick>
+  enum class After { nothing, kick, kick_and_drift };
+  template <After Then>
   void forces();
   Vec<D> external_force(std::size_t i, double drag) const;
   double settle_drag_now() const;
   [[noreturn]] void report_bad_state() const;
   void remove_exited();
-  [[noreturn]] void report_overlap() const;
+  // Per thread: the contact that overlapped most in the last force pass (j: the partner,
+  // or base true), for the message when it is too much.
+  struct alignas(64) WorstContact { double overlap = 0; std::uint32_t i = 0, j = 0; bool base = false; };
+  [[noreturn]] void report_overlap(const WorstContact& w) const;
 
   EngineParams<D> p_;
   State<D> state_;
@@ -116,17 +139,34 @@ class Engine {
   // grain_start_[i] .. grain_start_[i + 1] - 1 of grain_nbr_. Each pair's force is
   // computed once and added to both grains in ascending partner order (lower partners
   // first), which is exactly the order, and so the bits, of a full loop over partners;
-  // the pairs that cross thread blocks pass through pair_force_ (lower partners via
-  // lower_*). See forces().
+  // the pairs that cross thread blocks pass through pair_force_. See forces().
   std::vector<std::uint32_t> grain_start_, grain_nbr_;
   std::size_t max_row_ = 0;  // the longest row
   std::vector<std::vector<std::uint32_t>> scan_rows_;  // per thread: its rows during a build
   struct GridSlot { Vec<D> r; double d; std::uint32_t index; };
   std::vector<GridSlot> slots_;  // the grains in the grid's binned order, during a build
-  std::vector<std::uint32_t> lower_start_, lower_pair_;
-  std::vector<Vec<D>> pair_force_;
+  // The force sweep's blocks, fixed at each list build: block b holds grains
+  // block_start_[b] .. block_start_[b + 1] - 1.
+  std::vector<std::uint32_t> block_start_;
+  // Per grain: the first slot of its row whose partner is in a later block (the row's
+  // crossing tail), and where that tail's pairs sit in pair_force_ (cross_index_[i] ..
+  // cross_index_[i + 1] - 1).
+  std::vector<std::uint32_t> cross_slot_, cross_index_;
+  // The crossing pairs again, from their higher partner j: sorted by j, then by the
+  // lower partner; block b's grains have entries lower_block_[b] .. lower_block_[b + 1] - 1.
+  struct LowerCross { std::uint32_t j, q; };
+  std::vector<LowerCross> lower_cross_;
+  std::vector<std::uint32_t> lower_block_;
+  std::vector<Vec<D>> pair_force_;  // the crossing pairs' forces (on the lower partner)
   std::vector<Spin<D>> pair_torque_;
-  std::vector<std::uint32_t> base_count_, base_nbr_;
+  struct Hit { Vec<D> d; double r2, sigma; std::uint32_t j; };
+  std::vector<std::vector<Hit>> hits_;  // per thread: a 3D row's in-range pairs
+  std::vector<DriftTally> drift_tally_;  // per thread
+  std::vector<WorstContact> worst_;
+  bool drifted_ = false;  // inside advance: the next step's kick and drift are done
+  // Base partners, compressed like the grain rows: grain i's are base_nbr_[base_start_[i]
+  // .. base_start_[i + 1] - 1] (built at a fixed width in base_scratch_ first).
+  std::vector<std::uint32_t> base_start_, base_nbr_, base_scratch_;
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
   double grain_drift_ = 0;     // bound on how much closer any pair has come since the build
@@ -137,7 +177,7 @@ class Engine {
   // Grains more than half a skin from the guess of the common motion (ascending), and
   // that guess, from the last drift.
   std::vector<std::uint32_t> fast_;
-  std::vector<std::vector<std::uint32_t>> fast_per_thread_;
+  std::vector<std::vector<std::uint32_t>> fast_per_thread_;  // per thread, merged in any order
   Vec<D> fast_centre_{};
   bool lists_valid_ = false;
   double max_overlap_ = 0;
