@@ -38,6 +38,9 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 # No fused multiply-adds the source does not write: the same bits on every -march.
 add_compile_options(-ffp-contract=off)
+# sqrt as one instruction with no errno check after it (nothing reads errno; the results
+# are IEEE's either way), so that loops over pairs need no call or branch for it.
+add_compile_options(-fno-math-errno)
 add_compile_options(-g)
 if(GRANSEG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

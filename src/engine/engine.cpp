@@ -602,7 +602,7 @@ void Engine<D>::rebuild_grain_lists() {
   const std::size_t crossing = cross_index_[n];
   pair_force_.resize(crossing);
   pair_torque_.resize(p_.damping.transverse ? crossing : 0);
-  hits_.resize(blocks);
+  staged_.resize(blocks);
   ++timings_.grain_rebuilds;
 }
 
@@ -700,8 +700,8 @@ void Engine<D>::forces() {
   const auto blocks = static_cast<int>(block_start_.size()) - 1;
   constexpr bool Kick = Then != After::nothing;
   constexpr bool Drifting = Then == After::kick_and_drift;
-  if (hits_.size() < static_cast<std::size_t>(std::max(1, omp_get_max_threads())))
-    hits_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  if (staged_.size() < static_cast<std::size_t>(std::max(1, omp_get_max_threads())))
+    staged_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   if constexpr (Drifting) prepare_drift();
   worst_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), WorstContact{});
   double overlap = 0;
@@ -744,8 +744,9 @@ void Engine<D>::forces() {
       const int t = omp_get_thread_num();
       DriftTally tally;
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)] : nullptr;
-      std::vector<Hit>& hits = hits_[static_cast<std::size_t>(t)];
-      if (D == 3 && hits.size() < max_row_) hits.resize(max_row_);
+      constexpr std::uint32_t kChunk = 16;  // rows staged together
+      Staged& st = staged_[static_cast<std::size_t>(t)];
+      st.reserve(kChunk * std::max<std::size_t>(1, max_row_), kChunk);
 
       // Each grain's force is summed in one order whatever the thread count: gravity
       // (and settling drag), its lower partners in ascending order, its own row (its
@@ -813,65 +814,90 @@ void Engine<D>::forces() {
           force[x.j] -= pf[x.q];
           if constexpr (Tr) torque[x.j] += pt[x.q] * diam[x.j];
         }
-        // 3. The sweep. In 3D a row's in-range pairs are staged first (about half the
-        // listed ones: a branch per pair would mispredict about as often as it is
-        // taken); in 2D the rows are too short for that to pay (measured: 5% slower on
-        // saw2d, 3-5% faster on the paper's 3D bed).
-        for (std::uint32_t i = block_lo; i < block_hi; ++i) {
-          const Vec<D> ri = pos[i];
-          const Vec<D> vi = vel[i];
-          const double di = diam[i];
-          const Spin<D> wi = spin[i] * di;
-          Vec<D> f = force[i];
-          Spin<D> tq = torque[i];
-          const std::uint32_t cross = x_slot[i];
-          auto add_pair = [&](std::uint32_t j, const Vec<D>& d, double r2, double sigma) {
-            const PairForce c = pair_force(i, j, d, r2, sigma, vi, wi);
-            f += c.f;
-            force[j] -= c.f;
-            if constexpr (Tr) {
-              tq += c.t * di;
-              torque[j] += c.t * diam[j];
-            }
-          };
+        // 3. The sweep, a chunk of rows at a time: their in-range pairs are staged (written
+        // whether in range or not, kept or not without a branch: the test passes about
+        // half the time, so a branch would mispredict about as often), their forces
+        // computed in one loop with no branch per pair (the roots and divisions of
+        // several pairs in flight at once), then added to both grains row by row in the
+        // rows' order. Staging row i' reads only its higher partners, which no earlier
+        // row of the chunk has kicked or drifted.
+        for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += kChunk) {
+          const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + kChunk);
           std::size_t m = 0;
-          for (std::uint32_t p = g_start[i]; p < cross; ++p) {
-            const std::uint32_t j = g_nbr[p];
-            const Vec<D> d = sep(ri, pos[j]);
-            const double sigma = 0.5 * (di + diam[j]);
-            const double r2 = norm2(d);
-            const bool in_range = r2 < range_squared(cf, sigma);
-            if constexpr (D == 3) {
-              hits[m] = {d, r2, sigma, j};
-              m += in_range ? 1 : 0;
-            } else if (in_range) {
-              add_pair(j, d, r2, sigma);
+          for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
+            const Vec<D> ri = pos[i];
+            const Vec<D> vi = vel[i];
+            const double di = diam[i];
+            const Spin<D> wi = spin[i] * di;
+            for (std::uint32_t p = g_start[i]; p < x_slot[i]; ++p) {
+              const std::uint32_t j = g_nbr[p];
+              const Vec<D> d = sep(ri, pos[j]);
+              const double sigma = 0.5 * (di + diam[j]);
+              const double r2 = norm2(d);
+              st.d[m] = d;
+              st.r2[m] = r2;
+              st.sigma[m] = sigma;
+              st.j[m] = j;
+              st.v[m] = vi - vel[j];
+              if constexpr (Tr) st.spin_half[m] = (wi + spin[j] * diam[j]) * 0.5;
+              m += r2 < range_squared(cf, sigma) ? 1 : 0;
             }
+            st.row_end[i - chunk_lo] = static_cast<std::uint32_t>(m);
           }
-          for (std::size_t k = 0; k < m; ++k) add_pair(hits[k].j, hits[k].d, hits[k].r2, hits[k].sigma);
-          for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
-            f += pf[q];
-            if constexpr (Tr) tq += pt[q] * di;
-          }
-          if (b_start[i + 1] > b_start[i]) {
-            const double before = overlap;
-            const Vec<2> qi = map.profile(ri, zb);
-            for (std::uint32_t k = b_start[i]; k < b_start[i + 1]; ++k) {
-              const std::uint32_t bk = b_nbr[k];
-              add_base_contact<D, Tr>(law, damp, map, ri, qi, vi, spin[i], di, base_s[bk], base_z[bk], base_d,
-                                      vb, cf, f, tq, overlap);
+          for (std::size_t k = 0; k < m; ++k) {
+            const double r = std::sqrt(st.r2[k]);
+            const Vec<D> unit = st.d[k] * (1.0 / r);
+            if constexpr (Tr) {
+              const ContactForce<D> c = contact_force(law, damp, unit, r, st.sigma[k], st.v[k], st.spin_half[k]);
+              st.f[k] = c.force;
+              st.t[k] = c.torque_per_diameter;
+            } else {
+              st.f[k] = unit * normal_force(law, damp, unit, r, st.sigma[k], st.v[k]);
             }
-            if (overlap != before) worst = {overlap, i, 0, true};
+            st.r[k] = r;
           }
-          force[i] = f;
-          torque[i] = tq;
-          // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
-          // read its velocity no more), and inside advance start its next step.
-          if constexpr (Kick) {
-            vel[i] += f * (h * inv_mass[i]);
-            spin[i] += tq * (h * inv_inertia[i]);
+          std::size_t k = 0;
+          for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
+            const double di = diam[i];
+            Vec<D> f = force[i];
+            Spin<D> tq = torque[i];
+            for (const std::size_t end = st.row_end[i - chunk_lo]; k < end; ++k) {
+              const std::uint32_t j = st.j[k];
+              f += st.f[k];
+              force[j] -= st.f[k];
+              if constexpr (Tr) {
+                tq += st.t[k] * di;
+                torque[j] += st.t[k] * diam[j];
+              }
+              const double before = overlap;
+              note_overlap(st.r[k], st.sigma[k], overlap);
+              if (overlap != before) worst = {overlap, i, j, false};
+            }
+            for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
+              f += pf[q];
+              if constexpr (Tr) tq += pt[q] * di;
+            }
+            if (b_start[i + 1] > b_start[i]) {
+              const double before = overlap;
+              const Vec<D> ri = pos[i];
+              const Vec<2> qi = map.profile(ri, zb);
+              for (std::uint32_t kb = b_start[i]; kb < b_start[i + 1]; ++kb) {
+                const std::uint32_t bk = b_nbr[kb];
+                add_base_contact<D, Tr>(law, damp, map, ri, qi, vel[i], spin[i], di, base_s[bk], base_z[bk],
+                                        base_d, vb, cf, f, tq, overlap);
+              }
+              if (overlap != before) worst = {overlap, i, 0, true};
+            }
+            force[i] = f;
+            torque[i] = tq;
+            // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
+            // read its velocity no more), and inside advance start its next step.
+            if constexpr (Kick) {
+              vel[i] += f * (h * inv_mass[i]);
+              spin[i] += tq * (h * inv_inertia[i]);
+            }
+            if constexpr (Drifting) drift(i, tally, *fast);
           }
-          if constexpr (Drifting) drift(i, tally, *fast);
         }
       }
       if constexpr (Drifting) drift_tally_[static_cast<std::size_t>(t)] = tally;

@@ -159,8 +159,25 @@ class Engine {
   std::vector<std::uint32_t> lower_block_;
   std::vector<Vec<D>> pair_force_;  // the crossing pairs' forces (on the lower partner)
   std::vector<Spin<D>> pair_torque_;
-  struct Hit { Vec<D> d; double r2, sigma; std::uint32_t j; };
-  std::vector<std::vector<Hit>> hits_;  // per thread: a 3D row's in-range pairs
+  // Per thread: the in-range pairs of a chunk of rows, staged so that their forces are
+  // computed in one loop without a branch per pair (see forces()).
+  struct Staged {
+    std::vector<Vec<D>> d, v, f;      // separation, v_i - v_j, force on i
+    std::vector<Spin<D>> spin_half, t;  // (sigma_i w_i + sigma_j w_j) / 2, torque per diameter
+    std::vector<double> r2, r, sigma;
+    std::vector<std::uint32_t> j;
+    std::vector<std::uint32_t> row_end;  // per grain of the chunk: its pairs end here
+    void reserve(std::size_t pairs, std::size_t rows) {
+      if (j.size() >= pairs && row_end.size() >= rows) return;
+      for (auto* a : {&d, &v, &f}) a->resize(pairs);
+      spin_half.resize(pairs);
+      t.resize(pairs);
+      for (auto* a : {&r2, &r, &sigma}) a->resize(pairs);
+      j.resize(pairs);
+      row_end.resize(rows);
+    }
+  };
+  std::vector<Staged> staged_;
   std::vector<DriftTally> drift_tally_;  // per thread
   std::vector<WorstContact> worst_;
   bool drifted_ = false;  // inside advance: the next step's kick and drift are done
