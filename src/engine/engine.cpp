@@ -290,15 +290,9 @@ typename Engine<D>::template Drift<Sep> Engine<D>::drift_of(Sep sep) {
   auto& s = state_;
   Drift<Sep> d{0.5 * p_.dt, p_.dt, p_.base.offset(static_cast<double>(s.step + 1) * p_.dt),
                p_.container.hi[D - 1], p_.container.lo[D - 1], 0.25 * p_.skin * p_.skin,
-               lists_valid_, Vec<D>{}, sep, &p_.container, s.pos.data(), s.vel.data(), s.spin.data(),
+               lists_valid_, fast_centre_, sep, &p_.container, s.pos.data(), s.vel.data(), s.spin.data(),
                s.force.data(), s.torque.data(), s.inv_mass.data(), s.inv_inertia.data(),
                grain_ref_.data(), base_ref_.data(), base_inv_slack2_.data(), exit_of_.data()};
-  // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
-  // from a guess of the bed's common motion it is tighter than twice the largest
-  // displacement (the base throws the bed up and catches it every cycle) and than the
-  // displacements' bounding box's diagonal (the fastest grains along each axis are
-  // seldom one grain). The guess extrapolates the last two steps' box centres.
-  for (int a = 0; a < D; ++a) d.centre[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
   return d;
 }
 
@@ -309,6 +303,13 @@ void Engine<D>::prepare_drift() {
   for (auto& f : fast_per_thread_) f.clear();
   drift_tally_.assign(threads, DriftTally{});
   if (!p_.container.openings.empty()) exit_of_.assign(state_.size(), -1);
+  // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
+  // from a guess of the bed's common motion it is tighter than twice the largest
+  // displacement (the base throws the bed up and catches it every cycle) and than the
+  // displacements' bounding box's diagonal (the fastest grains along each axis are
+  // seldom one grain). The guess extrapolates the last two steps' box centres; the
+  // drift measures from it and lists_still_complete looks its fast grains up with it.
+  for (int a = 0; a < D; ++a) fast_centre_[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
 }
 
 // The drift's measures, combined over the threads (max and min: exact in any order).
@@ -338,7 +339,6 @@ void Engine<D>::finish_drift() {
   fast_.clear();
   for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.begin(), f.end());
   for (int a = 0; a < D; ++a) {
-    fast_centre_[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
     drift_centre_prev_[a] = drift_centre_[a];
     drift_centre_[a] = 0.5 * (all.lo[a] + all.hi[a]);
   }
@@ -602,7 +602,6 @@ void Engine<D>::rebuild_grain_lists() {
   const std::size_t crossing = cross_index_[n];
   pair_force_.resize(crossing);
   pair_torque_.resize(p_.damping.transverse ? crossing : 0);
-  staged_.resize(blocks);
   ++timings_.grain_rebuilds;
 }
 
@@ -759,26 +758,29 @@ void Engine<D>::forces() {
       // both sides in their places in that order. Pairs out of range add nothing
       // (skipping them leaves the sums' bits as adding zeros would: a sum that starts at
       // +0 never becomes -0).
-      // The pair (i, j): the force on i and its torque per diameter.
-      struct PairForce { Vec<D> f; Spin<D> t{}; };
-      WorstContact worst;
-      auto pair_force = [&](std::uint32_t i, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
-                            const Vec<D>& vi, const Spin<D>& wi) {
-        const double r = std::sqrt(r2);
-        const Vec<D> unit = d * (1.0 / r);
+      // A pair in range: the force on i, its torque per diameter and the distance, from
+      // the separation d = r_i - r_j, v_ij and the spins' half sum (spin_half, 3D; 2D).
+      struct PairForce { Vec<D> f; Spin<D> t{}; double r; };
+      auto pair_force = [&](const Vec<D>& d, double r2, double sigma, const Vec<D>& v_ij,
+                            const Spin<D>& spin_half) __attribute__((always_inline)) {
         PairForce out;
+        out.r = std::sqrt(r2);
+        const Vec<D> unit = d * (1.0 / out.r);
         if constexpr (Tr) {
-          const ContactForce<D> c =
-              contact_force(law, damp, unit, r, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
+          const ContactForce<D> c = contact_force(law, damp, unit, out.r, sigma, v_ij, spin_half);
           out.f = c.force;
           out.t = c.torque_per_diameter;
         } else {
-          out.f = unit * normal_force(law, damp, unit, r, sigma, vi - vel[j]);
+          out.f = unit * normal_force(law, damp, unit, out.r, sigma, v_ij);
         }
+        return out;
+      };
+      // The largest overlap, and which contact made it (for the error message).
+      WorstContact worst;
+      auto note = [&](double r, double sigma, std::uint32_t i, std::uint32_t j) __attribute__((always_inline)) {
         const double before = overlap;
         note_overlap(r, sigma, overlap);
         if (overlap != before) worst = {overlap, i, j, false};
-        return out;
       };
       // 1. The pairs that cross into a later block.
       for (int b = t; b < blocks; b += nthreads) {
@@ -794,7 +796,10 @@ void Engine<D>::forces() {
             const double sigma = 0.5 * (di + diam[j]);
             const double r2 = norm2(d);
             PairForce c{};
-            if (r2 < range_squared(cf, sigma)) c = pair_force(i, j, d, r2, sigma, vi, wi);
+            if (r2 < range_squared(cf, sigma)) {
+              c = pair_force(d, r2, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
+              note(c.r, sigma, i, j);
+            }
             pf[q] = c.f;
             if constexpr (Tr) pt[q] = c.t;
           }
@@ -815,8 +820,8 @@ void Engine<D>::forces() {
           if constexpr (Tr) torque[x.j] += pt[x.q] * diam[x.j];
         }
         // 3. The sweep, a chunk of rows at a time: their in-range pairs are staged (written
-        // whether in range or not, kept or not without a branch: the test passes about
-        // half the time, so a branch would mispredict about as often), their forces
+        // whether in range or not, kept or not without a branch: a branch on the range
+        // test mispredicts often), their forces
         // computed in one loop with no branch per pair (the roots and divisions of
         // several pairs in flight at once), then added to both grains row by row in the
         // rows' order. Staging row i' reads only its higher partners, which no earlier
@@ -845,16 +850,10 @@ void Engine<D>::forces() {
             st.row_end[i - chunk_lo] = static_cast<std::uint32_t>(m);
           }
           for (std::size_t k = 0; k < m; ++k) {
-            const double r = std::sqrt(st.r2[k]);
-            const Vec<D> unit = st.d[k] * (1.0 / r);
-            if constexpr (Tr) {
-              const ContactForce<D> c = contact_force(law, damp, unit, r, st.sigma[k], st.v[k], st.spin_half[k]);
-              st.f[k] = c.force;
-              st.t[k] = c.torque_per_diameter;
-            } else {
-              st.f[k] = unit * normal_force(law, damp, unit, r, st.sigma[k], st.v[k]);
-            }
-            st.r[k] = r;
+            const PairForce c = pair_force(st.d[k], st.r2[k], st.sigma[k], st.v[k], st.spin_half[k]);
+            st.f[k] = c.f;
+            if constexpr (Tr) st.t[k] = c.t;
+            st.r[k] = c.r;
           }
           std::size_t k = 0;
           for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
@@ -869,9 +868,7 @@ void Engine<D>::forces() {
                 tq += st.t[k] * di;
                 torque[j] += st.t[k] * diam[j];
               }
-              const double before = overlap;
-              note_overlap(st.r[k], st.sigma[k], overlap);
-              if (overlap != before) worst = {overlap, i, j, false};
+              note(st.r[k], st.sigma[k], i, j);
             }
             for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
               f += pf[q];
