@@ -745,7 +745,7 @@ void Engine<D>::forces() {
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)] : nullptr;
       constexpr std::uint32_t kChunk = 16;  // rows staged together
       Staged& st = staged_[static_cast<std::size_t>(t)];
-      st.reserve(kChunk * std::max<std::size_t>(1, max_row_), kChunk);
+      st.reserve(kChunk * (std::max<std::size_t>(1, max_row_) + static_cast<std::size_t>(base_cap_)), kChunk);
 
       // Each grain's force is summed in one order whatever the thread count: gravity
       // (and settling drag), its lower partners in ascending order, its own row (its
@@ -761,17 +761,20 @@ void Engine<D>::forces() {
       // A pair in range: the force on i, its torque per diameter and the distance, from
       // the separation d = r_i - r_j, v_ij and the spins' half sum (spin_half, 3D; 2D).
       struct PairForce { Vec<D> f; Spin<D> t{}; double r; };
+      // The transverse flag as a constant of this kernel, so that no test of it is left
+      // in the force loop to keep the compiler from vectorising it.
+      const DampingParams damp_tr = [&] { DampingParams x = damp; x.transverse = Tr; return x; }();
       auto pair_force = [&](const Vec<D>& d, double r2, double sigma, const Vec<D>& v_ij,
                             const Spin<D>& spin_half) __attribute__((always_inline)) {
         PairForce out;
         out.r = std::sqrt(r2);
         const Vec<D> unit = d * (1.0 / out.r);
         if constexpr (Tr) {
-          const ContactForce<D> c = contact_force(law, damp, unit, out.r, sigma, v_ij, spin_half);
+          const ContactForce<D> c = contact_force(law, damp_tr, unit, out.r, sigma, v_ij, spin_half);
           out.f = c.force;
           out.t = c.torque_per_diameter;
         } else {
-          out.f = unit * normal_force(law, damp, unit, out.r, sigma, v_ij);
+          out.f = unit * normal_force(law, damp_tr, unit, out.r, sigma, v_ij);
         }
         return out;
       };
@@ -819,16 +822,30 @@ void Engine<D>::forces() {
           force[x.j] -= pf[x.q];
           if constexpr (Tr) torque[x.j] += pt[x.q] * diam[x.j];
         }
-        // 3. The sweep, a chunk of rows at a time: their in-range pairs are staged (written
-        // whether in range or not, kept or not without a branch: a branch on the range
-        // test mispredicts often), their forces
-        // computed in one loop with no branch per pair (the roots and divisions of
-        // several pairs in flight at once), then added to both grains row by row in the
-        // rows' order. Staging row i' reads only its higher partners, which no earlier
-        // row of the chunk has kicked or drifted.
+        // 3. The sweep, a chunk of rows at a time: their in-range contacts are staged
+        // (each row's pairs, then its base contacts; written whether in range or not, kept
+        // or not without a branch: a branch on the range test mispredicts often), their
+        // forces computed in one loop with no branch per contact (vectorised: the roots
+        // and divisions of several contacts in one instruction), then added to the grains
+        // row by row in the rows' order. Staging row i' reads only itself and its higher
+        // partners, which no earlier row of the chunk has kicked or drifted.
         for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += kChunk) {
           const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + kChunk);
-          std::size_t m = 0;
+          std::uint32_t m = 0;
+          auto stage = [&](const Vec<D>& d, double r2, double sigma, const Vec<D>& v_ij,
+                           const Spin<D>& spin_half) __attribute__((always_inline)) {
+            for (int a = 0; a < D; ++a) {
+              st.d[a][m] = d[a];
+              st.v[a][m] = v_ij[a];
+            }
+            if constexpr (Tr) {
+              if constexpr (D == 2) st.sh[0][m] = spin_half;
+              else for (int a = 0; a < 3; ++a) st.sh[a][m] = spin_half[a];
+            }
+            st.r2[m] = r2;
+            st.sigma[m] = sigma;
+            m += r2 < range_squared(cf, sigma) ? 1 : 0;
+          };
           for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
             const Vec<D> ri = pos[i];
             const Vec<D> vi = vel[i];
@@ -838,35 +855,71 @@ void Engine<D>::forces() {
               const std::uint32_t j = g_nbr[p];
               const Vec<D> d = sep(ri, pos[j]);
               const double sigma = 0.5 * (di + diam[j]);
-              const double r2 = norm2(d);
-              st.d[m] = d;
-              st.r2[m] = r2;
-              st.sigma[m] = sigma;
               st.j[m] = j;
-              st.v[m] = vi - vel[j];
-              if constexpr (Tr) st.spin_half[m] = (wi + spin[j] * diam[j]) * 0.5;
-              m += r2 < range_squared(cf, sigma) ? 1 : 0;
+              stage(d, norm2(d), sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
             }
-            st.row_end[i - chunk_lo] = static_cast<std::uint32_t>(m);
+            st.row_end[i - chunk_lo] = m;
+            // The base grain has the base velocity, no spin and infinite mass.
+            if (b_start[i + 1] > b_start[i]) {
+              const Vec<2> qi = map.profile(ri, zb);
+              Vec<D> v_ib = vi;
+              v_ib[D - 1] -= vb;
+              const Spin<D> w_ib = spin[i] * (0.5 * di);
+              const double sigma = 0.5 * (di + base_d);
+              for (std::uint32_t kb = b_start[i]; kb < b_start[i + 1]; ++kb) {
+                const std::uint32_t bk = b_nbr[kb];
+                const Vec<2> dq{{map.ds(qi[0], base_s[bk]), qi[1] - base_z[bk]}};
+                // For a torus the lifted separation has the profile-plane length.
+                stage(map.lift(ri, qi, dq), norm2(dq), sigma, v_ib, w_ib);
+              }
+            }
+            st.base_end[i - chunk_lo] = m;
           }
-          for (std::size_t k = 0; k < m; ++k) {
-            const PairForce c = pair_force(st.d[k], st.r2[k], st.sigma[k], st.v[k], st.spin_half[k]);
-            st.f[k] = c.f;
-            if constexpr (Tr) st.t[k] = c.t;
+#pragma GCC ivdep
+          for (std::uint32_t k = 0; k < m; ++k) {
+            Vec<D> d, v;
+            for (int a = 0; a < D; ++a) {
+              d[a] = st.d[a][k];
+              v[a] = st.v[a][k];
+            }
+            Spin<D> spin_half{};
+            if constexpr (Tr) {
+              if constexpr (D == 2) spin_half = st.sh[0][k];
+              else for (int a = 0; a < 3; ++a) spin_half[a] = st.sh[a][k];
+            }
+            const PairForce c = pair_force(d, st.r2[k], st.sigma[k], v, spin_half);
+            for (int a = 0; a < D; ++a) st.f[a][k] = c.f[a];
+            if constexpr (Tr) {
+              if constexpr (D == 2) st.t[0][k] = c.t;
+              else for (int a = 0; a < 3; ++a) st.t[a][k] = c.t[a];
+            }
             st.r[k] = c.r;
           }
-          std::size_t k = 0;
+          auto force_of = [&](std::uint32_t k) __attribute__((always_inline)) {
+            Vec<D> out;
+            for (int a = 0; a < D; ++a) out[a] = st.f[a][k];
+            return out;
+          };
+          auto torque_of = [&](std::uint32_t k) __attribute__((always_inline)) {
+            Spin<D> out{};
+            if constexpr (D == 2) out = st.t[0][k];
+            else for (int a = 0; a < 3; ++a) out[a] = st.t[a][k];
+            return out;
+          };
+          std::uint32_t k = 0;
           for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
             const double di = diam[i];
             Vec<D> f = force[i];
             Spin<D> tq = torque[i];
-            for (const std::size_t end = st.row_end[i - chunk_lo]; k < end; ++k) {
+            for (const std::uint32_t end = st.row_end[i - chunk_lo]; k < end; ++k) {
               const std::uint32_t j = st.j[k];
-              f += st.f[k];
-              force[j] -= st.f[k];
+              const Vec<D> fk = force_of(k);
+              f += fk;
+              force[j] -= fk;
               if constexpr (Tr) {
-                tq += st.t[k] * di;
-                torque[j] += st.t[k] * diam[j];
+                const Spin<D> tk = torque_of(k);
+                tq += tk * di;
+                torque[j] += tk * diam[j];
               }
               note(st.r[k], st.sigma[k], i, j);
             }
@@ -874,15 +927,11 @@ void Engine<D>::forces() {
               f += pf[q];
               if constexpr (Tr) tq += pt[q] * di;
             }
-            if (b_start[i + 1] > b_start[i]) {
+            for (const std::uint32_t end = st.base_end[i - chunk_lo]; k < end; ++k) {
+              f += force_of(k);
+              if constexpr (Tr) tq += torque_of(k) * di;
               const double before = overlap;
-              const Vec<D> ri = pos[i];
-              const Vec<2> qi = map.profile(ri, zb);
-              for (std::uint32_t kb = b_start[i]; kb < b_start[i + 1]; ++kb) {
-                const std::uint32_t bk = b_nbr[kb];
-                add_base_contact<D, Tr>(law, damp, map, ri, qi, vel[i], spin[i], di, base_s[bk], base_z[bk],
-                                        base_d, vb, cf, f, tq, overlap);
-              }
+              note_overlap(st.r[k], st.sigma[k], overlap);
               if (overlap != before) worst = {overlap, i, 0, true};
             }
             force[i] = f;

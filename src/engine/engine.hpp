@@ -159,22 +159,26 @@ class Engine {
   std::vector<std::uint32_t> lower_block_;
   std::vector<Vec<D>> pair_force_;  // the crossing pairs' forces (on the lower partner)
   std::vector<Spin<D>> pair_torque_;
-  // Per thread: the in-range pairs of a chunk of rows, staged so that their forces are
-  // computed in one loop without a branch per pair (see forces()).
+  // Per thread: the in-range contacts of a chunk of rows (grain pairs, then each row's
+  // base contacts), staged so that their forces are computed in one loop without a
+  // branch per contact. One column per component (structure of arrays), so that the
+  // compiler runs that loop several contacts to a vector instruction (see forces()).
+  static constexpr int kSpinParts = D == 2 ? 1 : 3;
   struct Staged {
-    std::vector<Vec<D>> d, v, f;      // separation, v_i - v_j, force on i
-    std::vector<Spin<D>> spin_half, t;  // (sigma_i w_i + sigma_j w_j) / 2, torque per diameter
+    std::vector<double> d[D], v[D], f[D];  // separation, v_i - v_j, force on i
+    std::vector<double> sh[kSpinParts], t[kSpinParts];  // spins' half sum, torque per diameter
     std::vector<double> r2, r, sigma;
     std::vector<std::uint32_t> j;
-    std::vector<std::uint32_t> row_end;  // per grain of the chunk: its pairs end here
-    void reserve(std::size_t pairs, std::size_t rows) {
-      if (j.size() >= pairs && row_end.size() >= rows) return;
-      for (auto* a : {&d, &v, &f}) a->resize(pairs);
-      spin_half.resize(pairs);
-      t.resize(pairs);
-      for (auto* a : {&r2, &r, &sigma}) a->resize(pairs);
-      j.resize(pairs);
+    // Per grain of the chunk: its pairs end at row_end, its base contacts at base_end.
+    std::vector<std::uint32_t> row_end, base_end;
+    void reserve(std::size_t contacts, std::size_t rows) {
+      if (j.size() >= contacts && row_end.size() >= rows) return;
+      for (int a = 0; a < D; ++a) for (auto* c : {&d[a], &v[a], &f[a]}) c->resize(contacts);
+      for (int a = 0; a < kSpinParts; ++a) for (auto* c : {&sh[a], &t[a]}) c->resize(contacts);
+      for (auto* c : {&r2, &r, &sigma}) c->resize(contacts);
+      j.resize(contacts);
       row_end.resize(rows);
+      base_end.resize(rows);
     }
   };
   std::vector<Staged> staged_;

@@ -9,6 +9,7 @@
 // output exactly: the pair forces are equal and opposite to the last bit.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "model/normal_laws.hpp"
 #include "model/vec.hpp"
@@ -62,9 +63,11 @@ template <NormalLaw Law, int D>
   const Vec<D> u = v_ij - spin_cross(spin_half, n);
   const Vec<D> v_s = u - n * dot(u, n);
   const double speed = norm(v_s);
-  if (speed == 0.0) return out;
+  // Without a branch (so that loops over contacts vectorise): a positive speed is never
+  // below the smallest positive double, so only a zero speed changes, into one where
+  // the magnitude is zero, and so is f_s (a zero of either sign adds nothing to a sum).
   const double magnitude = std::min(p.mu * std::abs(normal), p.gamma_s * speed);
-  const Vec<D> f_s = v_s * (-magnitude / speed);
+  const Vec<D> f_s = v_s * (-magnitude / std::max(speed, std::numeric_limits<double>::denorm_min()));
   out.force += f_s;
   out.torque_per_diameter = cross(n, f_s) * -0.5;
   return out;
