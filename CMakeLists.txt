@@ -29,12 +29,27 @@ if(GRANSEG_MPI)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
-# x86-64-v2: every x86-64 CPU of the last 15 years (inline rounding and popcount).
-set(GRANSEG_ARCH "x86-64-v2" CACHE STRING "x86-64 level to build for (x86-64-v2, x86-64-v3, ...)")
+# auto: x86-64-v3 (AVX2: the force loop does 4 contacts per instruction) when the build
+# machine runs it, else x86-64-v2 (every x86-64 CPU of the last 15 years: inline rounding
+# and popcount). The results are the same bits on every level (-ffp-contract=off below).
+# Set x86-64-v2 for a binary that must run on other, older machines.
+set(GRANSEG_ARCH "auto" CACHE STRING "x86-64 level to build for (auto, x86-64-v2, x86-64-v3, ...)")
+if(GRANSEG_ARCH STREQUAL "auto" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
+  try_run(granseg_level_ran granseg_level_built ${CMAKE_BINARY_DIR}/cpu-level
+          ${CMAKE_SOURCE_DIR}/cmake/cpu_level.cpp RUN_OUTPUT_VARIABLE granseg_level)
+  string(STRIP "${granseg_level}" granseg_level)
+  if(NOT granseg_level_built OR NOT granseg_level_ran EQUAL 0 OR granseg_level STREQUAL "")
+    set(granseg_level "x86-64-v2")
+  endif()
+  message(STATUS "granseg: building for ${granseg_level} (GRANSEG_ARCH=auto)")
+  set(GRANSEG_ARCH_FLAG ${granseg_level})
+else()
+  set(GRANSEG_ARCH_FLAG ${GRANSEG_ARCH})
+endif()
 if(GRANSEG_NATIVE)
   add_compile_options(-march=native)
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  add_compile_options(-march=${GRANSEG_ARCH})
+  add_compile_options(-march=${GRANSEG_ARCH_FLAG})
 endif()
 # No fused multiply-adds the source does not write: the same bits on every -march.
 add_compile_options(-ffp-contract=off)

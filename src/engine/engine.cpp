@@ -146,6 +146,18 @@ template <int D, bool Transverse = true, class Law, class Map>
                              tq, max_overlap);
 }
 
+// Sorts a list row: rows hold a few entries, for which an insertion sort inline beats
+// a call to std::sort (the same result: the entries are distinct).
+inline void sort_row(std::uint32_t* first, std::uint32_t* last) {
+  if (last - first > 32) { std::sort(first, last); return; }
+  for (std::uint32_t* p = first + (first != last); p < last; ++p) {
+    const std::uint32_t x = *p;
+    std::uint32_t* q = p;
+    for (; q > first && q[-1] > x; --q) *q = q[-1];
+    *q = x;
+  }
+}
+
 }  // namespace
 
 template <int D>
@@ -256,20 +268,29 @@ struct Engine<D>::Drift {
   int* exit_of;
 
   [[gnu::always_inline]] void operator()(std::uint32_t i, DriftTally& t, std::vector<std::uint32_t>& fast) const {
-    vel[i] += force[i] * (h * inv_mass[i]);
-    spin[i] += torque[i] * (h * inv_inertia[i]);
-    pos[i] += vel[i] * dt;
-    const int gone = box->enforce(pos[i], vel[i]);
+    (*this)(i, vel[i], spin[i], force[i], torque[i], t, fast);
+  }
+  // The same from the grain's velocity v, spin w, force f and torque tq as the force
+  // sweep holds them in registers (no store and reload in between).
+  [[gnu::always_inline]] void operator()(std::uint32_t i, Vec<D> v, Spin<D> w, const Vec<D>& f, const Spin<D>& tq,
+                                         DriftTally& t, std::vector<std::uint32_t>& fast) const {
+    v += f * (h * inv_mass[i]);
+    w += tq * (h * inv_inertia[i]);
+    Vec<D> r = pos[i] + v * dt;
+    const int gone = box->enforce(r, v);
+    pos[i] = r;
+    vel[i] = v;
+    spin[i] = w;
     if (gone >= 0) {
       exit_of[i] = gone;
       t.any_exit = true;
       return;
     }
-    const double z = pos[i][D - 1];
+    const double z = r[D - 1];
     // Written so that a NaN fails the test too.
-    if (!(z < ztop && z >= zfloor) || !finite(spin[i])) t.first_bad = std::min<std::int64_t>(t.first_bad, i);
+    if (!(z < ztop && z >= zfloor) || !finite(w)) t.first_bad = std::min<std::int64_t>(t.first_bad, i);
     if (!have_refs) return;
-    const Vec<D> moved = sep(pos[i], gref[i]);
+    const Vec<D> moved = sep(r, gref[i]);
     t.dg = std::max(t.dg, norm2(moved));
     const double mc = norm2(moved - centre);
     t.dc = std::max(t.dc, mc);
@@ -278,7 +299,7 @@ struct Engine<D>::Drift {
       t.lo[a] = std::min(t.lo[a], moved[a]);
       t.hi[a] = std::max(t.hi[a], moved[a]);
     }
-    Vec<D> rb = pos[i];
+    Vec<D> rb = r;
     rb[D - 1] -= zb_next;
     t.db = std::max(t.db, norm2(sep(rb, bref[i])) * bslack[i]);
   }
@@ -549,7 +570,7 @@ void Engine<D>::rebuild_grain_lists() {
         }
         // Sorted by partner: the force sum then has one order whichever list it came
         // from (after a restart the lists are rebuilt from scratch).
-        std::sort(out, out + count);
+        sort_row(out, out + count);
         used = row + count;
         start[i + 1] = static_cast<std::uint32_t>(count);
       }
@@ -647,7 +668,7 @@ void Engine<D>::rebuild_base_lists() {
               row[count++] = k;
             }
           }
-          std::sort(row, row + count);
+          sort_row(row, row + count);
         }
         base_start_[i + 1] = count;
       }
@@ -939,10 +960,15 @@ void Engine<D>::forces() {
             // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
             // read its velocity no more), and inside advance start its next step.
             if constexpr (Kick) {
-              vel[i] += f * (h * inv_mass[i]);
-              spin[i] += tq * (h * inv_inertia[i]);
+              const Vec<D> v = vel[i] + f * (h * inv_mass[i]);
+              const Spin<D> w = spin[i] + tq * (h * inv_inertia[i]);
+              if constexpr (Drifting) {
+                drift(i, v, w, f, tq, tally, *fast);
+              } else {
+                vel[i] = v;
+                spin[i] = w;
+              }
             }
-            if constexpr (Drifting) drift(i, tally, *fast);
           }
         }
       }
