@@ -146,6 +146,21 @@ template <int D, bool Transverse = true, class Law, class Map>
                              tq, max_overlap);
 }
 
+// Runs body on every thread of a parallel region or, when one thread is asked for, once
+// on this thread with no region at all: libgomp's one-thread team still makes a system call
+// (a futex wake) at each of its barriers, the region's closing one included (two or three a
+// step, about 3% of a one-thread run's samples on these VMs). In that case the OpenMP
+// constructs inside body stand alone: a loop runs all its iterations, a barrier returns.
+template <class Body>
+void on_threads(Body&& body) {
+  if (omp_get_max_threads() > 1) {
+#pragma omp parallel
+    body();
+  } else {
+    body();
+  }
+}
+
 // Sorts a list row: rows hold a few entries, for which an insertion sort inline beats
 // a call to std::sort (the same result: the entries are distinct).
 inline void sort_row(std::uint32_t* first, std::uint32_t* last) {
@@ -374,16 +389,16 @@ void Engine<D>::kick_and_drift() {
   prepare_drift();
   const std::int64_t n = static_cast<std::int64_t>(state_.size());
   with_min_image(p_.container, [&](const auto sep) {
-    const auto drift = drift_of(sep);
-#pragma omp parallel firstprivate(drift, n)
-    {
+    const auto drift_in = drift_of(sep);
+    on_threads([&] {
+      const auto drift = drift_in;
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       DriftTally tally;
       std::vector<std::uint32_t>& fast = fast_per_thread_[t];
 #pragma omp for schedule(static)
       for (std::int64_t i = 0; i < n; ++i) drift(static_cast<std::uint32_t>(i), tally, fast);
       drift_tally_[t] = tally;
-    }
+    });
   });
   finish_drift();
 }
@@ -502,11 +517,7 @@ void Engine<D>::rebuild_grain_lists() {
   grain_grid_.bin(n, [&](std::size_t i) { return s.pos[i]; });
   grain_ref_ = s.pos;
   for (int a = 0; a < 3; ++a) drift_centre_[a] = drift_centre_prev_[a] = 0;
-  const double cf = cutoff_factor(p_.law);
   const auto& box = p_.container;
-  const std::int64_t nn = static_cast<std::int64_t>(n);
-  const double skin = p_.skin;
-  const auto grid = grain_grid_.view();
   // Compressed rows: each thread scans its block of grains (schedule(static): one
   // contiguous block per thread) into its own buffer, then copies it to its place in
   // grain_nbr_ once the row lengths are known. The rows are the same whatever the
@@ -515,9 +526,13 @@ void Engine<D>::rebuild_grain_lists() {
   grain_start_.assign(n + 1, 0);
   scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   slots_.resize(n);
-  with_min_image(box, [&](const auto sep) {
-#pragma omp parallel firstprivate(nn, skin, cf, grid, sep)
-    {
+  with_min_image(box, [&](const auto sep_in) {
+    on_threads([&] {
+      const auto sep = sep_in;
+      const std::int64_t nn = static_cast<std::int64_t>(n);
+      const double skin = p_.skin;
+      const double cf = cutoff_factor(p_.law);
+      const auto grid = grain_grid_.view();
       const Vec<D>* const pos = s.pos.data();
       const double* const diam = s.diameter.data();
       std::uint32_t* const start = grain_start_.data();
@@ -589,7 +604,7 @@ void Engine<D>::rebuild_grain_lists() {
         std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used),
                   grain_nbr_.begin() + start[static_cast<std::size_t>(first_row)]);
       mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
-    }
+    });
   });
   // The sweep's blocks, one per thread, and the pairs that cross from one into a later
   // one (few: those near the blocks' ends), seen from both partners.
@@ -647,7 +662,8 @@ void Engine<D>::rebuild_base_lists() {
     bool overflow = false;
     const std::int64_t nn = static_cast<std::int64_t>(n);
     auto build = [&](const auto& map) {
-#pragma omp parallel for schedule(static) reduction(|| : overflow)
+      on_threads([&] {
+#pragma omp for schedule(static) reduction(|| : overflow)
       for (std::int64_t ii = 0; ii < nn; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
@@ -672,6 +688,7 @@ void Engine<D>::rebuild_base_lists() {
         }
         base_start_[i + 1] = count;
       }
+      });
     };
     if (p_.mapping == BaseMapping::radial) build(RadialMap<D>{});
     else build(PlanarMap<D>{p_.base_period});
@@ -685,13 +702,15 @@ void Engine<D>::rebuild_base_lists() {
   base_nbr_.resize(base_start_[n]);
   const auto cap = static_cast<std::size_t>(base_cap_);
   const std::int64_t nn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < nn; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    std::copy(base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap),
-              base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap + (base_start_[i + 1] - base_start_[i])),
-              base_nbr_.begin() + base_start_[i]);
-  }
+  on_threads([&] {
+#pragma omp for schedule(static)
+    for (std::int64_t ii = 0; ii < nn; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      std::copy(base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap),
+                base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap + (base_start_[i + 1] - base_start_[i])),
+                base_nbr_.begin() + base_start_[i]);
+    }
+  });
   ++timings_.base_rebuilds;
 }
 
@@ -709,33 +728,35 @@ template <int D>
 template <typename Engine<D>::After Then>
 void Engine<D>::forces() {
   auto& s = state_;
-  const double zb = base_offset();
-  const double vb = base_velocity();
-  const double cf = cutoff_factor(p_.law);
   const auto& box = p_.container;
-  const DampingParams damp = p_.damping;
   const auto& base = p_.base;
-  const double drag = settle_drag_now();
-  const double h = 0.5 * p_.dt;
-  const auto blocks = static_cast<int>(block_start_.size()) - 1;
   constexpr bool Kick = Then != After::nothing;
   constexpr bool Drifting = Then == After::kick_and_drift;
   if (staged_.size() < static_cast<std::size_t>(std::max(1, omp_get_max_threads())))
     staged_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   if constexpr (Drifting) prepare_drift();
   worst_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), WorstContact{});
-  double overlap = 0;
-  // Everything the loops read is private to each thread (firstprivate, and the array
+  // Everything the loops read is private to each thread (the copies and the array
   // pointers below), so no use goes through the closure or OpenMP's shared block.
   // transverse: std::true_type or std::false_type. Without the transverse force no
   // contact makes a torque, so the pair torques are neither stored nor summed (the
   // torques stay exactly zero, as they would from summing zeros).
-  auto kernel = [&](const auto law, const auto map, const auto sep, const auto transverse) {
+  auto kernel = [&](const auto law_in, const auto map_in, const auto sep_in, const auto transverse) {
     constexpr bool Tr = decltype(transverse)::value;
-    const auto drift = drift_of(sep);
-#pragma omp parallel reduction(max : overlap) \
-    firstprivate(zb, vb, cf, damp, drag, h, blocks, law, map, sep, drift)
-    {
+    const auto drift_in = drift_of(sep_in);
+    on_threads([&] {
+      const auto law = law_in;
+      const auto map = map_in;
+      const auto sep = sep_in;
+      const auto drift = drift_in;
+      const double zb = base_offset();
+      const double vb = base_velocity();
+      const double cf = cutoff_factor(p_.law);
+      const DampingParams damp = p_.damping;
+      const double drag = settle_drag_now();
+      const double h = 0.5 * p_.dt;
+      const auto blocks = static_cast<int>(block_start_.size()) - 1;
+      double overlap = 0;  // this thread's largest (the largest contact's, in worst)
       // Raw array pointers, read once.
       const Vec<D>* const pos = s.pos.data();
       Vec<D>* const vel = s.vel.data();
@@ -791,11 +812,14 @@ void Engine<D>::forces() {
         out.r = std::sqrt(r2);
         const Vec<D> unit = d * (1.0 / out.r);
         if constexpr (Tr) {
+          // Component by component (a whole-struct copy here kept GCC from vectorising).
           const ContactForce<D> c = contact_force(law, damp_tr, unit, out.r, sigma, v_ij, spin_half);
-          out.f = c.force;
-          out.t = c.torque_per_diameter;
+          for (int a = 0; a < D; ++a) out.f[a] = c.force[a];
+          if constexpr (D == 2) out.t = c.torque_per_diameter;
+          else for (int a = 0; a < 3; ++a) out.t[a] = c.torque_per_diameter[a];
         } else {
-          out.f = unit * normal_force(law, damp_tr, unit, out.r, sigma, v_ij);
+          const double normal = normal_force(law, damp_tr, unit, out.r, sigma, v_ij);
+          for (int a = 0; a < D; ++a) out.f[a] = unit[a] * normal;
         }
         return out;
       };
@@ -974,13 +998,13 @@ void Engine<D>::forces() {
       }
       if constexpr (Drifting) drift_tally_[static_cast<std::size_t>(t)] = tally;
       worst_[static_cast<std::size_t>(t)] = worst;
-    }
+    });
   };
   with_min_image(box, [&](const auto sep) {
     std::visit(
         [&](const auto& law) {
           auto with_transverse = [&](const auto map) {
-            if (damp.transverse) kernel(law, map, sep, std::true_type{});
+            if (p_.damping.transverse) kernel(law, map, sep, std::true_type{});
             else kernel(law, map, sep, std::false_type{});
           };
           if (p_.mapping == BaseMapping::radial) with_transverse(RadialMap<D>{});
@@ -988,6 +1012,8 @@ void Engine<D>::forces() {
         },
         p_.law);
   });
+  double overlap = 0;
+  for (const auto& w : worst_) overlap = std::max(overlap, w.overlap);
   max_overlap_ = overlap;
   if (overlap > p_.max_overlap) {
     // The worst contact (the first thread's on a tie), named from before the drift.
