@@ -108,48 +108,50 @@ template <int D>
   return range * range;
 }
 
-// Force on grain i from one partner; accumulates into f and tq (with Transverse false,
-// the damping's transverse flag must be off too: only the normal force is computed).
-template <int D, bool Transverse = true, class Law>
-[[gnu::always_inline]] inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>& d, double r2,
-                        double sigma, double range2, const Vec<D>& v_ij, const Spin<D>& spin_half,
-                        double diameter_i, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
+// Force on grain i from one partner; accumulates into f and tq (the reference path's).
+template <int D, class Law>
+inline void add_contact(const Law& law, const DampingParams& damp, const Vec<D>& d, double r2, double sigma,
+                        double range2, const Vec<D>& v_ij, const Spin<D>& spin_half, double diameter_i,
+                        Vec<D>& f, Spin<D>& tq, double& max_overlap) {
   if (r2 >= range2) return;
   const double r = std::sqrt(r2);
-  const Vec<D> n = d * (1.0 / r);
-  if constexpr (Transverse) {
-    const ContactForce<D> c = contact_force(law, damp, n, r, sigma, v_ij, spin_half);
-    f += c.force;
-    tq += c.torque_per_diameter * diameter_i;
-  } else {
-    f += n * normal_force(law, damp, n, r, sigma, v_ij);
-  }
+  const ContactForce<D> c = contact_force(law, damp, d * (1.0 / r), r, sigma, v_ij, spin_half);
+  f += c.force;
+  tq += c.torque_per_diameter * diameter_i;
   note_overlap(r, sigma, max_overlap);
 }
 
-// Base contact: the base grain has the base velocity, no spin, infinite mass.
-template <int D, bool Transverse = true, class Law, class Map>
-[[gnu::always_inline]] inline void add_base_contact(const Law& law, const DampingParams& damp, const Map& map,
-                             const Vec<D>& r_i, const Vec<2>& q_i, const Vec<D>& v_i,
-                             const Spin<D>& w_i, double d_i, double s_k, double z_k, double d_b,
-                             double vb, double cf, Vec<D>& f, Spin<D>& tq, double& max_overlap) {
+// A base grain as grain i's contact partner: it has the base velocity vb, no spin and
+// infinite mass. What does not depend on which base grain (the force sweep's staging
+// and the reference path both build contacts from it).
+template <int D>
+struct BasePartner {
+  Vec<D> v_ij;       // v_i - the base velocity
+  Spin<D> spin_half;  // (sigma_i w_i + 0) / 2
+  double sigma;
+};
+template <int D>
+[[gnu::always_inline]] inline BasePartner<D> base_partner(const Vec<D>& v_i, const Spin<D>& w_i, double d_i,
+                                                          double d_b, double vb) {
+  BasePartner<D> out{v_i, w_i * (0.5 * d_i), 0.5 * (d_i + d_b)};
+  out.v_ij[D - 1] -= vb;
+  return out;
+}
+// The separation from base grain (s_k, z_k) to grain i (at r_i, profile point q_i),
+// lifted into the grains' space, and its squared length (for a torus the profile-plane
+// length).
+template <int D, class Map>
+[[gnu::always_inline]] inline Vec<D> base_separation(const Map& map, const Vec<D>& r_i, const Vec<2>& q_i, double s_k,
+                                                     double z_k, double& r2) {
   const Vec<2> dq{{map.ds(q_i[0], s_k), q_i[1] - z_k}};
-  const double sigma = 0.5 * (d_i + d_b);
-  const double range = cf * sigma;
-  const double r2 = norm2(dq);
-  if (r2 >= range * range) return;
-  Vec<D> v_ij = v_i;
-  v_ij[D - 1] -= vb;
-  const Vec<D> d = map.lift(r_i, q_i, dq);
-  // For a torus the lifted separation has the profile-plane length (norm2(dq)).
-  add_contact<D, Transverse>(law, damp, d, r2, sigma, range * range, v_ij, w_i * (0.5 * d_i), d_i, f,
-                             tq, max_overlap);
+  r2 = norm2(dq);
+  return map.lift(r_i, q_i, dq);
 }
 
 // Runs body on every thread of a parallel region or, when one thread is asked for, once
 // on this thread with no region at all: libgomp's one-thread team still makes a system call
 // (a futex wake) at each of its barriers, the region's closing one included (two or three a
-// step, about 3% of a one-thread run's samples on these VMs). In that case the OpenMP
+// step, 3 - 4% of a one-thread run's samples on these VMs). In that case the OpenMP
 // constructs inside body stand alone: a loop runs all its iterations, a barrier returns.
 template <class Body>
 void on_threads(Body&& body) {
@@ -904,18 +906,14 @@ void Engine<D>::forces() {
               stage(d, norm2(d), sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
             }
             st.row_end[i - chunk_lo] = m;
-            // The base grain has the base velocity, no spin and infinite mass.
             if (b_start[i + 1] > b_start[i]) {
               const Vec<2> qi = map.profile(ri, zb);
-              Vec<D> v_ib = vi;
-              v_ib[D - 1] -= vb;
-              const Spin<D> w_ib = spin[i] * (0.5 * di);
-              const double sigma = 0.5 * (di + base_d);
+              const BasePartner<D> bp = base_partner(vi, spin[i], di, base_d, vb);
               for (std::uint32_t kb = b_start[i]; kb < b_start[i + 1]; ++kb) {
                 const std::uint32_t bk = b_nbr[kb];
-                const Vec<2> dq{{map.ds(qi[0], base_s[bk]), qi[1] - base_z[bk]}};
-                // For a torus the lifted separation has the profile-plane length.
-                stage(map.lift(ri, qi, dq), norm2(dq), sigma, v_ib, w_ib);
+                double r2;
+                const Vec<D> d = base_separation(map, ri, qi, base_s[bk], base_z[bk], r2);
+                stage(d, r2, bp.sigma, bp.v_ij, bp.spin_half);
               }
             }
             st.base_end[i - chunk_lo] = m;
@@ -1052,14 +1050,17 @@ void Engine<D>::compute_forces_reference() {
         if (j == i) continue;
         const Vec<D> d = box.separation(s.pos[i], s.pos[j]);
         const double sigma = 0.5 * (di + s.diameter[j]);
-        const double range = cf * sigma;
-        add_contact<D>(law, p_.damping, d, norm2(d), sigma, range * range, s.vel[i] - s.vel[j],
+        add_contact<D>(law, p_.damping, d, norm2(d), sigma, range_squared(cf, sigma), s.vel[i] - s.vel[j],
                        (s.spin[i] * di + s.spin[j] * s.diameter[j]) * 0.5, di, f, tq, overlap);
       }
       const Vec<2> q = map.profile(s.pos[i], zb);
-      for (std::size_t b = 0; b < p_.base.size(); ++b)
-        add_base_contact<D>(law, p_.damping, map, s.pos[i], q, s.vel[i], s.spin[i], di,
-                            p_.base.s[b], p_.base.z[b], p_.base.diameter, vb, cf, f, tq, overlap);
+      const BasePartner<D> bp = base_partner(s.vel[i], s.spin[i], di, p_.base.diameter, vb);
+      for (std::size_t b = 0; b < p_.base.size(); ++b) {
+        double r2;
+        const Vec<D> d = base_separation(map, s.pos[i], q, p_.base.s[b], p_.base.z[b], r2);
+        add_contact<D>(law, p_.damping, d, r2, bp.sigma, range_squared(cf, bp.sigma), bp.v_ij, bp.spin_half, di,
+                       f, tq, overlap);
+      }
       s.force[i] = f;
       s.torque[i] = tq;
     }
