@@ -20,6 +20,7 @@
 #include "engine/state.hpp"
 #include "geometry/base_profile.hpp"
 #include "geometry/container.hpp"
+#include "io/errors.hpp"
 #include "model/normal_laws.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/scenario.hpp"
@@ -1048,6 +1049,35 @@ TEST(PhysicsWalls, CylinderReflectsAndKeepsSpeed) {
   std::printf("[measured] cylinder wall: max rho %.15g (R = %g), max speed change %.2e\n",
               worst_rho, R, worst_speed);
   for (int q = 0; q < n; ++q) EXPECT_GE(bounces[q], 2) << "grain " << q;
+}
+
+// ---------------------------------------------------------------------------
+// A grain with more list partners than one force pass holds: a clear error, not a write
+// past the staging buffers. A sphere of diameter 40 with 4500 unit spheres on a shell
+// just outside it (a Fibonacci lattice, about 1.09 apart) lists all of them in its row.
+
+TEST(PhysicsFaults, TooManyNeighboursIsAClearError) {
+  EngineParams<3> p;
+  p.g = 0.0;
+  p.max_diameter = 40.0;
+  p.container = make_box<3>({-60.0, -60.0, -60.0}, {60.0, 60.0, 60.0},
+                            {Boundary::walls, Boundary::walls, Boundary::walls});
+  State<3> s;
+  s.add(Species::large, 40.0, Vec3{{0.0, 0.0, 0.0}}, 1.0);
+  const int n = 4500;
+  const double shell = 0.5 * (40.0 + 1.0) + 0.05;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int k = 0; k < n; ++k) {
+    const double z = 1.0 - 2.0 * (k + 0.5) / n, rho = std::sqrt(1.0 - z * z);
+    s.add(Species::small, 1.0, Vec3{{shell * rho * std::cos(golden * k), shell * rho * std::sin(golden * k), shell * z}},
+          1.0);
+  }
+  try {
+    Engine<3> e(p, s);
+    FAIL() << "no error for a row of " << n << " partners";
+  } catch (const InstabilityError& err) {
+    EXPECT_NE(std::string(err.what()).find("a grain has 4500 neighbours"), std::string::npos) << err.what();
+  }
 }
 
 }  // namespace

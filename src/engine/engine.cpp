@@ -736,6 +736,11 @@ void Engine<D>::forces() {
   constexpr bool Drifting = Then == After::kick_and_drift;
   if (staged_.size() < static_cast<std::size_t>(std::max(1, omp_get_max_threads())))
     staged_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  if (max_row_ + static_cast<std::size_t>(base_cap_) > Staged::kCap)
+    throw InstabilityError(fmt::format(
+        "a grain has {} neighbours and up to {} base contacts within its interaction range plus the skin, more "
+        "than the {} one force pass can hold (grain sizes too far apart, or grains crushed together)",
+        max_row_, base_cap_, Staged::kCap));
   if constexpr (Drifting) prepare_drift();
   worst_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), WorstContact{});
   // Everything the loops read is private to each thread (the copies and the array
@@ -789,7 +794,13 @@ void Engine<D>::forces() {
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)] : nullptr;
       constexpr std::uint32_t kChunk = 16;  // rows staged together
       Staged& st = staged_[static_cast<std::size_t>(t)];
-      st.reserve(kChunk * (std::max<std::size_t>(1, max_row_) + static_cast<std::size_t>(base_cap_)), kChunk);
+      // Rows staged together: kChunk, or fewer where their contacts might not fit.
+      const std::uint32_t chunk_rows = static_cast<std::uint32_t>(std::clamp<std::size_t>(
+          Staged::kCap / (std::max<std::size_t>(1, max_row_) + static_cast<std::size_t>(base_cap_)), 1, kChunk));
+      st.reserve(kChunk);
+      double* const sc = st.columns.data();
+      std::uint32_t* const sj = st.j.data();
+      auto col = [sc](int c) __attribute__((always_inline)) { return sc + static_cast<std::size_t>(c) * Staged::kStride; };
 
       // Each grain's force is summed in one order whatever the thread count: gravity
       // (and settling drag), its lower partners in ascending order, its own row (its
@@ -876,21 +887,21 @@ void Engine<D>::forces() {
         // and divisions of several contacts in one instruction), then added to the grains
         // row by row in the rows' order. Staging row i' reads only itself and its higher
         // partners, which no earlier row of the chunk has kicked or drifted.
-        for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += kChunk) {
-          const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + kChunk);
+        for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += chunk_rows) {
+          const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + chunk_rows);
           std::uint32_t m = 0;
           auto stage = [&](const Vec<D>& d, double r2, double sigma, const Vec<D>& v_ij,
                            const Spin<D>& spin_half) __attribute__((always_inline)) {
             for (int a = 0; a < D; ++a) {
-              st.d[a][m] = d[a];
-              st.v[a][m] = v_ij[a];
+              col(Staged::kD + a)[m] = d[a];
+              col(Staged::kV + a)[m] = v_ij[a];
             }
             if constexpr (Tr) {
-              if constexpr (D == 2) st.sh[0][m] = spin_half;
-              else for (int a = 0; a < 3; ++a) st.sh[a][m] = spin_half[a];
+              if constexpr (D == 2) col(Staged::kSh)[m] = spin_half;
+              else for (int a = 0; a < 3; ++a) col(Staged::kSh + a)[m] = spin_half[a];
             }
-            st.r2[m] = r2;
-            st.sigma[m] = sigma;
+            col(Staged::kR2)[m] = r2;
+            col(Staged::kSigma)[m] = sigma;
             m += r2 < range_squared(cf, sigma) ? 1 : 0;
           };
           for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
@@ -902,7 +913,7 @@ void Engine<D>::forces() {
               const std::uint32_t j = g_nbr[p];
               const Vec<D> d = sep(ri, pos[j]);
               const double sigma = 0.5 * (di + diam[j]);
-              st.j[m] = j;
+              sj[m] = j;
               stage(d, norm2(d), sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
             }
             st.row_end[i - chunk_lo] = m;
@@ -922,31 +933,31 @@ void Engine<D>::forces() {
           for (std::uint32_t k = 0; k < m; ++k) {
             Vec<D> d, v;
             for (int a = 0; a < D; ++a) {
-              d[a] = st.d[a][k];
-              v[a] = st.v[a][k];
+              d[a] = col(Staged::kD + a)[k];
+              v[a] = col(Staged::kV + a)[k];
             }
             Spin<D> spin_half{};
             if constexpr (Tr) {
-              if constexpr (D == 2) spin_half = st.sh[0][k];
-              else for (int a = 0; a < 3; ++a) spin_half[a] = st.sh[a][k];
+              if constexpr (D == 2) spin_half = col(Staged::kSh)[k];
+              else for (int a = 0; a < 3; ++a) spin_half[a] = col(Staged::kSh + a)[k];
             }
-            const PairForce c = pair_force(d, st.r2[k], st.sigma[k], v, spin_half);
-            for (int a = 0; a < D; ++a) st.f[a][k] = c.f[a];
+            const PairForce c = pair_force(d, col(Staged::kR2)[k], col(Staged::kSigma)[k], v, spin_half);
+            for (int a = 0; a < D; ++a) col(Staged::kF + a)[k] = c.f[a];
             if constexpr (Tr) {
-              if constexpr (D == 2) st.t[0][k] = c.t;
-              else for (int a = 0; a < 3; ++a) st.t[a][k] = c.t[a];
+              if constexpr (D == 2) col(Staged::kT)[k] = c.t;
+              else for (int a = 0; a < 3; ++a) col(Staged::kT + a)[k] = c.t[a];
             }
-            st.r[k] = c.r;
+            col(Staged::kR)[k] = c.r;
           }
           auto force_of = [&](std::uint32_t k) __attribute__((always_inline)) {
             Vec<D> out;
-            for (int a = 0; a < D; ++a) out[a] = st.f[a][k];
+            for (int a = 0; a < D; ++a) out[a] = col(Staged::kF + a)[k];
             return out;
           };
           auto torque_of = [&](std::uint32_t k) __attribute__((always_inline)) {
             Spin<D> out{};
-            if constexpr (D == 2) out = st.t[0][k];
-            else for (int a = 0; a < 3; ++a) out[a] = st.t[a][k];
+            if constexpr (D == 2) out = col(Staged::kT)[k];
+            else for (int a = 0; a < 3; ++a) out[a] = col(Staged::kT + a)[k];
             return out;
           };
           std::uint32_t k = 0;
@@ -955,7 +966,7 @@ void Engine<D>::forces() {
             Vec<D> f = force[i];
             Spin<D> tq = torque[i];
             for (const std::uint32_t end = st.row_end[i - chunk_lo]; k < end; ++k) {
-              const std::uint32_t j = st.j[k];
+              const std::uint32_t j = sj[k];
               const Vec<D> fk = force_of(k);
               f += fk;
               force[j] -= fk;
@@ -964,7 +975,7 @@ void Engine<D>::forces() {
                 tq += tk * di;
                 torque[j] += tk * diam[j];
               }
-              note(st.r[k], st.sigma[k], i, j);
+              note(col(Staged::kR)[k], col(Staged::kSigma)[k], i, j);
             }
             for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
               f += pf[q];
@@ -974,7 +985,7 @@ void Engine<D>::forces() {
               f += force_of(k);
               if constexpr (Tr) tq += torque_of(k) * di;
               const double before = overlap;
-              note_overlap(st.r[k], st.sigma[k], overlap);
+              note_overlap(col(Staged::kR)[k], col(Staged::kSigma)[k], overlap);
               if (overlap != before) worst = {overlap, i, 0, true};
             }
             force[i] = f;

@@ -165,18 +165,23 @@ class Engine {
   // compiler runs that loop several contacts to a vector instruction (see forces()).
   static constexpr int kSpinParts = D == 2 ? 1 : 3;
   struct Staged {
-    std::vector<double> d[D], v[D], f[D];  // separation, v_i - v_j, force on i
-    std::vector<double> sh[kSpinParts], t[kSpinParts];  // spins' half sum, torque per diameter
-    std::vector<double> r2, r, sigma;
+    // Column c holds entries c * kStride .. c * kStride + kCap - 1 of one buffer: with a
+    // stride fixed at compile time one pointer reaches every column (a pointer per column
+    // spilled registers in the staging loop), and a stride that is not a multiple of 4 KiB
+    // keeps the columns' first entries out of one cache set.
+    static constexpr std::size_t kCap = 4096;  // contacts of one chunk at most
+    static constexpr std::size_t kStride = kCap + 24;
+    static constexpr int kD = 0, kV = D, kF = 2 * D;  // separation, v_i - v_j, force on i
+    static constexpr int kSh = 3 * D, kT = 3 * D + kSpinParts;  // spins' half sum, torque per diameter
+    static constexpr int kR2 = 3 * D + 2 * kSpinParts, kR = kR2 + 1, kSigma = kR2 + 2, kColumns = kR2 + 3;
+    std::vector<double> columns;
     std::vector<std::uint32_t> j;
     // Per grain of the chunk: its pairs end at row_end, its base contacts at base_end.
     std::vector<std::uint32_t> row_end, base_end;
-    void reserve(std::size_t contacts, std::size_t rows) {
-      if (j.size() >= contacts && row_end.size() >= rows) return;
-      for (int a = 0; a < D; ++a) for (auto* c : {&d[a], &v[a], &f[a]}) c->resize(contacts);
-      for (int a = 0; a < kSpinParts; ++a) for (auto* c : {&sh[a], &t[a]}) c->resize(contacts);
-      for (auto* c : {&r2, &r, &sigma}) c->resize(contacts);
-      j.resize(contacts);
+    void reserve(std::size_t rows) {
+      if (row_end.size() >= rows) return;
+      columns.resize(kColumns * kStride);
+      j.resize(kCap);
       row_end.resize(rows);
       base_end.resize(rows);
     }
