@@ -308,7 +308,6 @@ struct Engine<D>::Drift {
     if (!(z < ztop && z >= zfloor) || !finite(w)) t.first_bad = std::min<std::int64_t>(t.first_bad, i);
     if (!have_refs) return;
     const Vec<D> moved = sep(r, gref[i]);
-    t.dg = std::max(t.dg, norm2(moved));
     const double mc = norm2(moved - centre);
     t.dc = std::max(t.dc, mc);
     if (mc > half_skin2) fast.push_back(i);
@@ -356,7 +355,6 @@ void Engine<D>::finish_drift() {
   const std::int64_t n = static_cast<std::int64_t>(state_.size());
   DriftTally all;
   for (const auto& t : drift_tally_) {
-    all.dg = std::max(all.dg, t.dg);
     all.dc = std::max(all.dc, t.dc);
     all.db = std::max(all.db, t.db);
     for (int a = 0; a < 3; ++a) {
@@ -366,12 +364,13 @@ void Engine<D>::finish_drift() {
     all.first_bad = std::min(all.first_bad, t.first_bad);
     all.any_exit = all.any_exit || t.any_exit;
   }
-  // Three bounds on how much closer any pair can have come (twice the largest displacement,
-  // twice the largest one from the guess, the diagonal of the displacements' box); the
-  // smallest counts. The rebuild only depends on them for its timing, never the forces.
+  // Two bounds on how much closer any pair can have come (twice the largest displacement
+  // from the guess, the diagonal of the displacements' box); the smaller counts. (Twice the
+  // largest displacement itself, the guess 0, is the first right after a build, when the
+  // guess is 0; later it never came out smaller: the same rebuild interval without it.) The rebuild only depends on them for its timing, never the forces.
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (all.hi[a] - all.lo[a]) * (all.hi[a] - all.lo[a]);
-  grain_drift_ = std::min({2.0 * std::sqrt(all.dg), 2.0 * std::sqrt(all.dc), std::sqrt(spread2)});
+  grain_drift_ = std::min(2.0 * std::sqrt(all.dc), std::sqrt(spread2));
   // Grains more than half a skin from the guess (lists_still_complete needs them, in
   // any order).
   fast_.clear();

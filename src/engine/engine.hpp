@@ -2,8 +2,8 @@
 // The time-stepping engine: neighbours -> forces -> integration, for D = 2 or 3.
 // One step reads like the physics (see step()): half kick and drift with the container
 // enforced, move the base, refresh the neighbour lists when some pair may have come a
-// skin closer (bounded by twice the largest displacement, and by the spread of all
-// displacements), forces at the new positions with the half-step velocities, half kick.
+// skin closer (bounded by twice the largest displacement from a guess of the common
+// motion, and by the spread of all displacements), forces at the new positions with the half-step velocities, half kick.
 #include <chrono>
 #include <cstdint>
 #include <limits>
@@ -97,7 +97,7 @@ class Engine {
  private:
   // Per thread: what the drift measured, combined after the parallel region.
   struct alignas(64) DriftTally {
-    double dg = 0, dc = 0, db = 0;  // largest squared displacements (see kick_and_drift)
+    double dc = 0, db = 0;  // largest squared displacements (see kick_and_drift)
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     std::int64_t first_bad = std::numeric_limits<std::int64_t>::max();
     bool any_exit = false;
