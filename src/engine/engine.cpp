@@ -908,7 +908,9 @@ void Engine<D>::forces() {
             const Vec<D> vi = vel[i];
             const double di = diam[i];
             const Spin<D> wi = spin[i] * di;
-            for (std::uint32_t p = g_start[i]; p < x_slot[i]; ++p) {
+            // The bounds read once: the stores into sj might alias them, as far as the
+            // compiler can tell, so a bound in the loop condition is reloaded each pass.
+            for (std::uint32_t p = g_start[i], p_end = x_slot[i]; p < p_end; ++p) {
               const std::uint32_t j = g_nbr[p];
               const Vec<D> d = sep(ri, pos[j]);
               const double sigma = 0.5 * (di + diam[j]);
@@ -916,10 +918,11 @@ void Engine<D>::forces() {
               stage(d, norm2(d), sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
             }
             st.row_end[i - chunk_lo] = m;
-            if (b_start[i + 1] > b_start[i]) {
+            const std::uint32_t kb_lo = b_start[i], kb_hi = b_start[i + 1];
+            if (kb_hi > kb_lo) {
               const Vec<2> qi = map.profile(ri, zb);
               const BasePartner<D> bp = base_partner(vi, spin[i], di, base_d, vb);
-              for (std::uint32_t kb = b_start[i]; kb < b_start[i + 1]; ++kb) {
+              for (std::uint32_t kb = kb_lo; kb < kb_hi; ++kb) {
                 const std::uint32_t bk = b_nbr[kb];
                 double r2;
                 const Vec<D> d = base_separation(map, ri, qi, base_s[bk], base_z[bk], r2);
