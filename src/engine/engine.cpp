@@ -364,10 +364,11 @@ void Engine<D>::finish_drift() {
     all.first_bad = std::min(all.first_bad, t.first_bad);
     all.any_exit = all.any_exit || t.any_exit;
   }
-  // Two bounds on how much closer any pair can have come (twice the largest displacement
-  // from the guess, the diagonal of the displacements' box); the smaller counts. (Twice the
-  // largest displacement itself, the guess 0, is the first right after a build, when the
-  // guess is 0; later it never came out smaller: the same rebuild interval without it.) The rebuild only depends on them for its timing, never the forces.
+  // Two bounds on how much closer any pair can have come: twice the largest displacement
+  // from the guess, and the diagonal of the displacements' box; the smaller counts. (Twice
+  // the largest displacement itself is the first when the guess is 0, as right after a
+  // build; as a third bound it left every rebuild interval measured unchanged.) The
+  // rebuild only depends on them for its timing, never the forces.
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (all.hi[a] - all.lo[a]) * (all.hi[a] - all.lo[a]);
   grain_drift_ = std::min(2.0 * std::sqrt(all.dc), std::sqrt(spread2));

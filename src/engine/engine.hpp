@@ -3,7 +3,8 @@
 // One step reads like the physics (see step()): half kick and drift with the container
 // enforced, move the base, refresh the neighbour lists when some pair may have come a
 // skin closer (bounded by twice the largest displacement from a guess of the common
-// motion, and by the spread of all displacements), forces at the new positions with the half-step velocities, half kick.
+// motion, and by the spread of all displacements), forces at the new positions with the
+// half-step velocities, half kick.
 #include <chrono>
 #include <cstdint>
 #include <limits>
