@@ -1052,29 +1052,72 @@ TEST(PhysicsWalls, CylinderReflectsAndKeepsSpeed) {
 }
 
 // ---------------------------------------------------------------------------
-// A grain with more list partners than one force pass holds: a clear error, not a write
-// past the staging buffers. A sphere of diameter 40 with 4500 unit spheres on a shell
-// just outside it (a Fibonacci lattice, about 1.09 apart) lists all of them in its row.
+// Spheres of diameter `big` at the given centres (the first grains), then n unit spheres on
+// a shell around each (a Fibonacci lattice), their centres `gap` beyond contact: each big
+// sphere's row lists its shell.
 
-TEST(PhysicsFaults, TooManyNeighboursIsAClearError) {
+State<3> shelled_spheres(const std::vector<Vec3>& centres, double big, int n, double gap) {
+  State<3> s;
+  for (const Vec3& c : centres) s.add(Species::large, big, c, 1.0);
+  const double shell = 0.5 * (big + 1.0) + gap;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (const Vec3& c : centres)
+    for (int k = 0; k < n; ++k) {
+      const double z = 1.0 - 2.0 * (k + 0.5) / n, rho = std::sqrt(1.0 - z * z);
+      s.add(Species::small, 1.0,
+            c + Vec3{{shell * rho * std::cos(golden * k), shell * rho * std::sin(golden * k), shell * z}}, 1.0);
+    }
+  return s;
+}
+
+EngineParams<3> shell_params(double big) {
   EngineParams<3> p;
   p.g = 0.0;
-  p.max_diameter = 40.0;
+  p.max_diameter = big;
   p.container = make_box<3>({-60.0, -60.0, -60.0}, {60.0, 60.0, 60.0},
                             {Boundary::walls, Boundary::walls, Boundary::walls});
-  State<3> s;
-  s.add(Species::large, 40.0, Vec3{{0.0, 0.0, 0.0}}, 1.0);
-  const int n = 4500;
-  const double shell = 0.5 * (40.0 + 1.0) + 0.05;
-  const double golden = kPi * (3.0 - std::sqrt(5.0));
-  for (int k = 0; k < n; ++k) {
-    const double z = 1.0 - 2.0 * (k + 0.5) / n, rho = std::sqrt(1.0 - z * z);
-    s.add(Species::small, 1.0, Vec3{{shell * rho * std::cos(golden * k), shell * rho * std::sin(golden * k), shell * z}},
-          1.0);
+  return p;
+}
+
+// Rows too long for 16 of them to fit the staging buffer (4096 contacts): 14 diameter-10
+// spheres, rows 0 - 13, each touching 300 unit spheres, so 16 rows would stage about 4200
+// contacts. The sweep stages 4096 / (300 + 24) = 12 rows at a time instead, and the forces
+// are still the reference's, bit for bit (all grains moving and spinning, transverse force on).
+// One thread: with more, the rows' tails in later blocks go through the crossing buffers.
+TEST(PhysicsPaths, LongRowsStageFewerRowsAndAgree) {
+  OneThread one;
+  EngineParams<3> p = shell_params(10.0);
+  p.law = LinearLaw{1000.0};
+  p.damping = {5.0, 5.0, 0.5, true};
+  std::vector<Vec3> centres;
+  for (int k = 0; k < 14; ++k)
+    centres.push_back(Vec3{{-21.0 + 14.0 * (k % 4), -14.0 + 14.0 * ((k / 4) % 3), -7.0 + 14.0 * (k / 12)}});
+  State<3> s = shelled_spheres(centres, 10.0, 300, -0.05);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    s.vel[i] = Vec3{{u(rng), u(rng), u(rng)}};
+    s.spin[i] = Vec3{{u(rng), u(rng), u(rng)}};
   }
+  Engine<3> e(p, s);
+  const auto f_opt = e.state().force;
+  const auto t_opt = e.state().torque;
+  e.compute_forces_reference();
+  std::size_t touching = 0, differ = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!same_bits(f_opt[i], e.state().force[i]) || !same_bits(t_opt[i], e.state().torque[i])) ++differ;
+    if (norm2(e.state().force[i]) > 0) ++touching;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(touching, s.size());
+}
+
+// A grain with more list partners than one force pass holds: a clear error, not a write
+// past the staging buffers. 4500 unit spheres around a diameter-40 one, about 1.09 apart.
+TEST(PhysicsFaults, TooManyNeighboursIsAClearError) {
   try {
-    Engine<3> e(p, s);
-    FAIL() << "no error for a row of " << n << " partners";
+    Engine<3> e(shell_params(40.0), shelled_spheres({Vec3{}}, 40.0, 4500, 0.05));
+    FAIL() << "no error for a row of 4500 partners";
   } catch (const InstabilityError& err) {
     EXPECT_NE(std::string(err.what()).find("a grain has 4500 neighbours"), std::string::npos) << err.what();
   }
