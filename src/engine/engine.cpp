@@ -758,7 +758,7 @@ void Engine<D>::forces() {
       const auto drift = drift_in;
       const double zb = base_offset();
       const double vb = base_velocity();
-      const double cf = cutoff_factor(p_.law);
+      const double cf = law.cutoff_factor();  // the kernel's own law: a constant for most laws
       const DampingParams damp = p_.damping;
       const double drag = settle_drag_now();
       const double h = 0.5 * p_.dt;
