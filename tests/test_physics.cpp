@@ -11,8 +11,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <numbers>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -815,7 +817,7 @@ TEST(PhysicsPaths, AdvanceEqualsSteppingOneByOne) {
 // order and the random numbers are counter-based, so 1, 2 and 4 threads give bitwise
 // identical trajectories; the same seed twice is identical, another seed differs.
 
-std::vector<Vec2> run_default_2d(std::uint64_t seed, int threads, int steps) {
+std::vector<Vec2> run_default_2d(std::uint64_t seed, int threads, int steps, std::int64_t* team_steps = nullptr) {
   Config c = default_config();
   c.system.width = 30.0;
   c.base.teeth = 4;
@@ -828,6 +830,7 @@ std::vector<Vec2> run_default_2d(std::uint64_t seed, int threads, int steps) {
   Engine<2> e(p, make_initial_state<2>(c, p));
   e.advance(steps);
   omp_set_num_threads(saved);
+  if (team_steps) *team_steps = e.timings().team_steps;
   // By grain id: the arrays are permuted by the spatial sort.
   std::vector<Vec2> out(e.state().size());
   for (std::size_t i = 0; i < out.size(); ++i) out[e.state().id[i]] = e.state().pos[i];
@@ -859,6 +862,26 @@ TEST(PhysicsDeterminism, ThreadCountAndSeed) {
   for (std::size_t i = 0; i < std::min(one.size(), other.size()); ++i)
     if (!same_bits(one[i], other[i])) ++differ;
   EXPECT_GT(differ, one.size() / 2);
+}
+
+// The tests run with OMP_WAIT_POLICY=passive (tests/CMakeLists.txt), under which advance
+// opens a region per parallel part; with active waiting and a processor per thread it runs
+// all steps in one region (engine/team.hpp). That path gives the same bits too.
+TEST(PhysicsDeterminism, OneRegionForAllStepsGivesTheSameBits) {
+  if (omp_get_num_procs() < 2) GTEST_SKIP() << "one processor: no team of two threads";
+  const char* was = std::getenv("OMP_WAIT_POLICY");
+  const std::string saved = was ? was : "";
+  setenv("OMP_WAIT_POLICY", "active", 1);  // read by the engine at each advance, not by OpenMP again
+  std::int64_t team_steps = 0;
+  const int steps = 1500;
+  const auto two = run_default_2d(1, 2, steps, &team_steps);
+  if (was) setenv("OMP_WAIT_POLICY", saved.c_str(), 1);
+  else unsetenv("OMP_WAIT_POLICY");
+  EXPECT_EQ(team_steps, steps);
+  const auto one = run_default_2d(1, 1, steps, &team_steps);
+  EXPECT_EQ(team_steps, 0);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) ASSERT_TRUE(same_bits(one[i], two[i])) << "grain " << i;
 }
 
 // ---------------------------------------------------------------------------

@@ -8,6 +8,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "engine/team.hpp"
 #include "io/errors.hpp"
 
 namespace granseg {
@@ -153,13 +154,25 @@ template <int D, class Map>
 // (a futex wake) at each of its barriers, the region's closing one included (two or three a
 // step, 3 - 4% of a one-thread run's samples on these VMs). In that case the OpenMP
 // constructs inside body stand alone: a loop runs all its iterations, a barrier returns.
+// Inside advance, the team's region (engine/team.hpp) runs it instead of a new one.
 template <class Body>
 void on_threads(Body&& body) {
-  if (omp_get_max_threads() > 1) {
+  if (Team* team = Team::current()) {
+    team->run(body);
+  } else if (omp_get_max_threads() > 1) {
 #pragma omp parallel
     body();
   } else {
     body();
+  }
+}
+
+// A barrier among the threads running a part of on_threads.
+inline void threads_barrier() {
+  if (Team* team = Team::current()) {
+    team->barrier();
+  } else {
+#pragma omp barrier
   }
 }
 
@@ -231,7 +244,17 @@ void Engine<D>::compute_forces() {
 
 template <int D>
 void Engine<D>::advance(std::int64_t steps) {
-  for (std::int64_t k = 0; k < steps; ++k) one_step(k + 1 < steps);
+  auto all_steps = [&] {
+    for (std::int64_t k = 0; k < steps; ++k) one_step(k + 1 < steps);
+  };
+  // One region for all the steps, where a team suits (engine/team.hpp).
+  const int threads = omp_get_max_threads();
+  if (Team::current() == nullptr && Team::suits(threads)) {
+    Team::with_team(threads, all_steps);
+    timings_.team_steps += steps;
+  } else {
+    all_steps();
+  }
 }
 
 template <int D>
@@ -337,7 +360,7 @@ template <int D>
 void Engine<D>::prepare_drift() {
   const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
   fast_per_thread_.resize(threads);
-  for (auto& f : fast_per_thread_) f.clear();
+  for (auto& f : fast_per_thread_) f.grains.clear();
   drift_tally_.assign(threads, DriftTally{});
   if (!p_.container.openings.empty()) exit_of_.assign(state_.size(), -1);
   // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
@@ -375,7 +398,7 @@ void Engine<D>::finish_drift() {
   // Grains more than half a skin from the guess (lists_still_complete needs them, in
   // any order).
   fast_.clear();
-  for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.begin(), f.end());
+  for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.grains.begin(), f.grains.end());
   for (int a = 0; a < D; ++a) {
     drift_centre_prev_[a] = drift_centre_[a];
     drift_centre_[a] = 0.5 * (all.lo[a] + all.hi[a]);
@@ -396,7 +419,7 @@ void Engine<D>::kick_and_drift() {
       const auto drift = drift_in;
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       DriftTally tally;
-      std::vector<std::uint32_t>& fast = fast_per_thread_[t];
+      std::vector<std::uint32_t>& fast = fast_per_thread_[t].grains;
 #pragma omp for schedule(static)
       for (std::int64_t i = 0; i < n; ++i) drift(static_cast<std::uint32_t>(i), tally, fast);
       drift_tally_[t] = tally;
@@ -610,9 +633,8 @@ void Engine<D>::rebuild_grain_lists() {
   });
   // The sweep's blocks, one per thread, and the pairs that cross from one into a later
   // one (few: those near the blocks' ends), seen from both partners.
-  const std::size_t blocks = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  block_start_.resize(blocks + 1);
-  for (std::size_t b = 0; b <= blocks; ++b) block_start_[b] = static_cast<std::uint32_t>(n * b / blocks);
+  size_blocks();
+  const std::size_t blocks = block_start_.size() - 1;
   cross_slot_.resize(n);
   cross_index_.resize(n + 1);
   cross_index_[0] = 0;
@@ -641,6 +663,44 @@ void Engine<D>::rebuild_grain_lists() {
   pair_force_.resize(crossing);
   pair_torque_.resize(p_.damping.transverse ? crossing : 0);
   ++timings_.grain_rebuilds;
+}
+
+// Block b (swept by thread b) gets share b of the grains: equal shares at first, then
+// each build moves the shares half way towards the threads' measured speeds (grains swept
+// per second since the last build), so that one slow stretch moves the boundaries little.
+template <int D>
+void Engine<D>::size_blocks() {
+  const std::size_t n = state_.size();
+  const std::size_t blocks = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (block_share_.size() != blocks || block_start_.size() != blocks + 1 || sweep_clock_.size() != blocks) {
+    block_share_.assign(blocks, 1.0 / static_cast<double>(blocks));
+  } else if (blocks > 1) {
+    std::vector<double> speed(blocks);
+    double total = 0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const double grains = block_start_[b + 1] - block_start_[b];
+      speed[b] = sweep_clock_[b].seconds > 0 ? grains / sweep_clock_[b].seconds : 0;
+      total += speed[b];
+    }
+    if (std::all_of(speed.begin(), speed.end(), [](double x) { return x > 0; })) {
+      double sum = 0;
+      for (std::size_t b = 0; b < blocks; ++b) {
+        block_share_[b] = std::max(0.25 / static_cast<double>(blocks), 0.5 * (block_share_[b] + speed[b] / total));
+        sum += block_share_[b];
+      }
+      for (double& x : block_share_) x /= sum;
+    }
+  }
+  sweep_clock_.assign(blocks, SweepClock{});
+  block_start_.resize(blocks + 1);
+  block_start_[0] = 0;
+  double cumulative = 0;
+  for (std::size_t b = 1; b < blocks; ++b) {
+    cumulative += block_share_[b - 1];
+    const auto at = static_cast<std::uint32_t>(std::lround(cumulative * static_cast<double>(n)));
+    block_start_[b] = std::clamp(at, block_start_[b - 1], static_cast<std::uint32_t>(n));
+  }
+  block_start_[blocks] = static_cast<std::uint32_t>(n);
 }
 
 template <int D>
@@ -791,7 +851,7 @@ void Engine<D>::forces() {
       const int nthreads = omp_get_num_threads();
       const int t = omp_get_thread_num();
       DriftTally tally;
-      std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)] : nullptr;
+      std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)].grains : nullptr;
       constexpr std::uint32_t kChunk = 16;  // rows staged together
       Staged& st = staged_[static_cast<std::size_t>(t)];
       // Rows staged together: kChunk, or fewer where their contacts might not fit.
@@ -866,7 +926,8 @@ void Engine<D>::forces() {
           }
         }
       }
-#pragma omp barrier
+      threads_barrier();
+      const auto sweep_t0 = Clock::now();  // this thread's own work from here on
       for (int b = t; b < blocks; b += nthreads) {
         const std::uint32_t block_lo = block_start[b], block_hi = block_start[b + 1];
         // 2. Each grain's sum starts with gravity and the pairs from earlier blocks (its
@@ -1010,6 +1071,8 @@ void Engine<D>::forces() {
       }
       if constexpr (Drifting) drift_tally_[static_cast<std::size_t>(t)] = tally;
       worst_[static_cast<std::size_t>(t)] = worst;
+      if (nthreads > 1 && static_cast<std::size_t>(t) < sweep_clock_.size())
+        sweep_clock_[static_cast<std::size_t>(t)].seconds += seconds_since(sweep_t0);
     });
   };
   with_min_image(box, [&](const auto sep) {

@@ -53,6 +53,7 @@ struct StepTimings {
   // Steps at which the drift bound asked for a rebuild but the fast grains' check
   // showed the lists still complete.
   std::int64_t grain_rebuilds_avoided = 0;
+  std::int64_t team_steps = 0;  // steps run inside one region for many (engine/team.hpp)
 };
 
 template <int D>
@@ -116,6 +117,7 @@ class Engine {
   bool lists_still_complete() const;
   void rebuild_base_lists();
   void spatial_sort();
+  void size_blocks();
   // The forces of the current state; with Kick, each grain's closing half kick too
   // (one pass over the grains fewer).
   enum class After { nothing, kick, kick_and_drift };
@@ -149,6 +151,13 @@ class Engine {
   // The force sweep's blocks, fixed at each list build: block b holds grains
   // block_start_[b] .. block_start_[b + 1] - 1.
   std::vector<std::uint32_t> block_start_;
+  // Each thread's share of the grains, and the seconds its sweeps took since the last
+  // build: the next build sizes the blocks so that the threads finish together (the CPUs
+  // of a shared machine run at different speeds, by a quarter on these VMs at times). Only
+  // which thread sums which grain depends on them, never the sums.
+  std::vector<double> block_share_;
+  struct alignas(64) SweepClock { double seconds = 0; };
+  std::vector<SweepClock> sweep_clock_;
   // Per grain: the first slot of its row whose partner is in a later block (the row's
   // crossing tail), and where that tail's pairs sit in pair_force_ (cross_index_[i] ..
   // cross_index_[i + 1] - 1).
@@ -204,7 +213,10 @@ class Engine {
   // Grains more than half a skin from the guess of the common motion (ascending), and
   // that guess, from the last drift.
   std::vector<std::uint32_t> fast_;
-  std::vector<std::vector<std::uint32_t>> fast_per_thread_;  // per thread, merged in any order
+  // Per thread, merged in any order; each on its own cache line (the threads push onto
+  // theirs during the sweep).
+  struct alignas(64) FastList { std::vector<std::uint32_t> grains; };
+  std::vector<FastList> fast_per_thread_;
   Vec<D> fast_centre_{};
   bool lists_valid_ = false;
   double max_overlap_ = 0;

@@ -1,0 +1,127 @@
+#pragma once
+// One OpenMP region kept open across many steps, its threads handed each parallel part
+// in turn. On these VMs a region's start and end cost about 3 us and an OpenMP barrier
+// 1.4 us with two threads (a flag seen across cores: 0.25 us), against a step of 40 us
+// for the paper's 2D bed: libgomp's hand-offs were a tenth of a two-thread step.
+// The leader (thread 0) runs the stepping code; each parallel part it reaches is run on
+// every thread of the team, with the same thread numbers and the same OpenMP worksharing
+// (the region is the team's), so the results are the bits of one region per part.
+#include <omp.h>
+#include <strings.h>
+
+#include <atomic>
+#include <cstdint>
+#include <cstdlib>
+#include <exception>
+#include <thread>
+#include <vector>
+
+namespace granseg {
+
+class Team {
+ public:
+  // Whether a team of `threads` suits this process: more than one thread, each with a
+  // processor of its own (a team that waits by spinning must not share them), and
+  // OMP_WAIT_POLICY not passive (the user asked for threads that sleep while they wait).
+  static bool suits(int threads) {
+    if (threads < 2 || threads > omp_get_num_procs()) return false;
+    const char* policy = std::getenv("OMP_WAIT_POLICY");
+    return policy == nullptr || strcasecmp(policy, "passive") != 0;
+  }
+
+  // The team the calling thread leads or serves, or nullptr outside one.
+  static Team* current() { return current_; }
+
+  // Opens a region of `threads` threads, runs lead() on thread 0 and, on the others, each
+  // part lead() hands over with run(); returns (or throws what lead threw) when lead does.
+  template <class Lead>
+  static void with_team(int threads, Lead&& lead) {
+    Team team(threads);
+    std::exception_ptr error;
+#pragma omp parallel num_threads(threads)
+    {
+      current_ = &team;
+      if (omp_get_thread_num() == 0) {
+        try {
+          lead();
+        } catch (...) {
+          error = std::current_exception();
+        }
+        team.dismiss();
+      } else {
+        team.serve(omp_get_thread_num());
+      }
+      current_ = nullptr;
+    }
+    if (error) std::rethrow_exception(error);
+  }
+
+  // Leader only: runs part() on every thread of the team (here as thread 0) and returns
+  // when all have finished it. part must not throw (as in any OpenMP region).
+  template <class Part>
+  void run(Part& part) {
+    job_ = [](void* p) { (*static_cast<Part*>(p))(); };
+    arg_ = &part;
+    const std::uint64_t e = ++handed_;
+    start_.v.store(e, std::memory_order_release);
+    part();
+    const int n = omp_get_num_threads();
+    for (int t = 1; t < n; ++t) wait_until(flags_[static_cast<std::size_t>(t)].done, e);
+  }
+
+  // Every thread of the team, inside a part: returns when all have reached it.
+  void barrier() {
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const int n = omp_get_num_threads();
+    const std::uint64_t e = flags_[me].arrived.load(std::memory_order_relaxed) + 1;
+    flags_[me].arrived.store(e, std::memory_order_release);
+    for (int t = 0; t < n; ++t)
+      if (static_cast<std::size_t>(t) != me) wait_until(flags_[static_cast<std::size_t>(t)].arrived, e);
+  }
+
+ private:
+  explicit Team(int threads) : flags_(static_cast<std::size_t>(threads)) {}
+
+  // Spins, then (a CPU shared with other work) yields between looks.
+  static void wait_until(const std::atomic<std::uint64_t>& a, std::uint64_t at_least) {
+    for (unsigned spins = 0; a.load(std::memory_order_acquire) < at_least; ++spins) {
+      if (spins < (1u << 16)) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+
+  void serve(int me) {
+    for (std::uint64_t e = 1;; ++e) {
+      wait_until(start_.v, e);
+      if (stopping_) return;
+      job_(arg_);
+      flags_[static_cast<std::size_t>(me)].done.store(e, std::memory_order_release);
+    }
+  }
+
+  void dismiss() {
+    stopping_ = true;
+    start_.v.store(++handed_, std::memory_order_release);
+  }
+
+  // Each counter on its own cache line: a thread spins on one that only another writes.
+  struct alignas(64) Line { std::atomic<std::uint64_t> v{0}; };
+  struct alignas(64) Flags {
+    std::atomic<std::uint64_t> done{0};
+    alignas(64) std::atomic<std::uint64_t> arrived{0};
+  };
+  Line start_;
+  void (*job_)(void*) = nullptr;  // written before start_ is raised, read after
+  void* arg_ = nullptr;
+  bool stopping_ = false;
+  std::uint64_t handed_ = 0;  // the leader's count of parts handed out
+  std::vector<Flags> flags_;
+  static inline thread_local Team* current_ = nullptr;
+};
+
+}  // namespace granseg
