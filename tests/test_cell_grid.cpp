@@ -1,5 +1,6 @@
 // The cell grid's neighbour runs: merged runs of consecutive cells must cover exactly
-// the neighbour cells, each once, and their slots must hold exactly those cells' points.
+// the neighbour cells, each once, their slots must hold exactly those cells' points, and
+// their tops must be their largest points.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,7 +37,23 @@ void expect_runs_match_table(const double (&lo)[K], const double (&hi)[K], const
     std::sort(pts_table.begin(), pts_table.end());
     std::sort(pts_runs.begin(), pts_runs.end());
     ASSERT_EQ(pts_runs, pts_table) << "cell " << c;
+    // A run's top is its largest point (0 when empty): the list scan skips the runs whose
+    // top is not above the grain.
+    for (auto* r = v.runs_begin(c); r != v.runs_end(c); ++r) {
+      std::uint32_t largest = 0;
+      for (std::uint32_t k = v.slot_begin(*r); k < v.slot_end(*r); ++k) largest = std::max(largest, grid.items()[k]);
+      ASSERT_EQ(v.top_of(*r), largest) << "cell " << c;
+    }
   }
+  // Binned again (fewer points, some cells emptied): no top is left from the first bin.
+  grid.bin(pts.size() / 5, [&](std::size_t i) { return pts[i]; });
+  const auto w = grid.view();
+  for (std::uint32_t c = 0; c < grid.cells(); ++c)
+    for (auto* r = w.runs_begin(c); r != w.runs_end(c); ++r) {
+      std::uint32_t largest = 0;
+      for (std::uint32_t k = w.slot_begin(*r); k < w.slot_end(*r); ++k) largest = std::max(largest, grid.items()[k]);
+      ASSERT_EQ(w.top_of(*r), largest) << "rebinned, cell " << c;
+    }
 }
 
 TEST(CellGrid, RunsCoverTheNeighbourCells2D) {

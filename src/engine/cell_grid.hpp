@@ -44,6 +44,7 @@ class CellGrid {
   template <class PointOf>
   void bin(std::size_t count, PointOf point_of) {
     start_.assign(cells_ + 1, 0);
+    top_.assign(cells_, 0);
     cell_.resize(count);
     for (std::size_t i = 0; i < count; ++i) {
       cell_[i] = cell_of(point_of(i));
@@ -51,10 +52,14 @@ class CellGrid {
     }
     for (std::size_t c = 0; c < cells_; ++c) start_[c + 1] += start_[c];
     items_.resize(count);
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < count; ++i) items_[fill[cell_[i]]++] = static_cast<std::uint32_t>(i);
-    top_.resize(cells_);
-    for (std::size_t c = 0; c < cells_; ++c) top_[c] = start_[c + 1] > start_[c] ? items_[start_[c + 1] - 1] : 0;
+    fill_.assign(start_.begin(), start_.end() - 1);
+    // In ascending order, so each cell's last point written is its largest (the grid has
+    // more cells than points, most of them empty: no pass over the cells for it).
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::uint32_t c = cell_[i];
+      items_[fill_[c]++] = static_cast<std::uint32_t>(i);
+      top_[c] = static_cast<std::uint32_t>(i);
+    }
   }
 
   std::size_t cells() const { return cells_; }
@@ -157,6 +162,7 @@ class CellGrid {
   std::vector<Run> runs_;
   std::vector<std::uint32_t> run_start_;
   std::vector<std::uint32_t> top_;  // per cell: its largest point index (0: empty)
+  std::vector<std::uint32_t> fill_;  // bin's scratch: each cell's next free slot
 };
 
 }  // namespace granseg

@@ -548,6 +548,11 @@ void Engine<D>::rebuild_grain_lists() {
   // grain_nbr_ once the row lengths are known. The rows are the same whatever the
   // thread count, and the arrays stay as small as the lists (fixed-width rows, sized
   // for the fullest one, made the 3D paper bed's pair buffers over 10x larger than needed).
+  // The sweep's blocks, one per thread, first: each thread scans its block's rows and
+  // counts their pairs that cross into a later block.
+  size_blocks();
+  const std::size_t blocks = block_start_.size() - 1;
+  cross_slot_.resize(n);  // the scan's crossing counts, then the crossing tails' first slots
   grain_start_.assign(n + 1, 0);
   scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   slots_.resize(n);
@@ -576,10 +581,22 @@ void Engine<D>::rebuild_grain_lists() {
       std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
       std::int64_t first_row = -1;
       const double half_cf = cf * 0.5;
-#pragma omp for schedule(static) nowait
-      for (std::int64_t ii = 0; ii < nn; ++ii) {
+      // Each thread scans a stretch in proportion to its measured speed (the rows are the
+      // same for any stretches).
+      const auto me = static_cast<std::size_t>(omp_get_thread_num());
+      const auto team = static_cast<std::size_t>(omp_get_num_threads());
+      const std::int64_t lo = share_start(me, team, nn), hi = share_start(me + 1, team, nn);
+      std::uint32_t* const crossing = cross_slot_.data();
+      const std::uint32_t* const block_start = block_start_.data();
+      // The block of row lo (the stretches are the blocks unless the team is smaller).
+      std::size_t blk = static_cast<std::size_t>(
+          std::upper_bound(block_start_.begin(), block_start_.end(), static_cast<std::uint32_t>(lo)) -
+          block_start_.begin()) - 1;
+      for (std::int64_t ii = lo; ii < hi; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (first_row < 0) first_row = ii;
+        while (blk + 1 < blocks && i >= block_start[blk + 1]) ++blk;
+        const std::uint32_t block_hi = block_start[blk + 1];
         const std::size_t row = used;
         const Vec<D> ri = pos[i];
         const double di = diam[i];
@@ -611,6 +628,9 @@ void Engine<D>::rebuild_grain_lists() {
         // Sorted by partner: the force sum then has one order whichever list it came
         // from (after a restart the lists are rebuilt from scratch).
         sort_row(out, out + count);
+        std::size_t own = count;  // the row's partners in its own block
+        while (own > 0 && out[own - 1] >= block_hi) --own;
+        crossing[i] = static_cast<std::uint32_t>(count - own);
         used = row + count;
         start[i + 1] = static_cast<std::uint32_t>(count);
       }
@@ -631,24 +651,17 @@ void Engine<D>::rebuild_grain_lists() {
       mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
     });
   });
-  // The sweep's blocks, one per thread, and the pairs that cross from one into a later
-  // one (few: those near the blocks' ends), seen from both partners.
-  size_blocks();
-  const std::size_t blocks = block_start_.size() - 1;
-  cross_slot_.resize(n);
+  // The pairs that cross from one block into a later one (few: those near the blocks'
+  // ends), seen from both partners.
   cross_index_.resize(n + 1);
   cross_index_[0] = 0;
   lower_cross_.clear();
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const std::uint32_t hi = block_start_[b + 1];
-    for (std::uint32_t i = block_start_[b]; i < hi; ++i) {
-      std::uint32_t p = grain_start_[i + 1];
-      while (p > grain_start_[i] && grain_nbr_[p - 1] >= hi) --p;
-      cross_slot_[i] = p;
-      cross_index_[i + 1] = cross_index_[i] + (grain_start_[i + 1] - p);
-      for (std::uint32_t q = p; q < grain_start_[i + 1]; ++q)
-        lower_cross_.push_back({grain_nbr_[q], cross_index_[i] + (q - p)});
-    }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t p = grain_start_[i + 1] - cross_slot_[i];
+    cross_slot_[i] = p;
+    cross_index_[i + 1] = cross_index_[i] + (grain_start_[i + 1] - p);
+    for (std::uint32_t q = p; q < grain_start_[i + 1]; ++q)
+      lower_cross_.push_back({grain_nbr_[q], cross_index_[i] + (q - p)});
   }
   // By higher partner, then by lower partner (q ascends with it).
   std::sort(lower_cross_.begin(), lower_cross_.end(),
@@ -693,14 +706,19 @@ void Engine<D>::size_blocks() {
   }
   sweep_clock_.assign(blocks, SweepClock{});
   block_start_.resize(blocks + 1);
-  block_start_[0] = 0;
+  for (std::size_t b = 0; b <= blocks; ++b)
+    block_start_[b] = static_cast<std::uint32_t>(share_start(b, blocks, static_cast<std::int64_t>(n)));
+}
+
+// Where share b of n items starts when `parts` threads share them out by block_share_
+// (equal shares while there is none for that many threads). Ascending in b, from 0 to n.
+template <int D>
+std::int64_t Engine<D>::share_start(std::size_t b, std::size_t parts, std::int64_t n) const {
+  if (b >= parts) return n;
+  if (block_share_.size() != parts) return n * static_cast<std::int64_t>(b) / static_cast<std::int64_t>(parts);
   double cumulative = 0;
-  for (std::size_t b = 1; b < blocks; ++b) {
-    cumulative += block_share_[b - 1];
-    const auto at = static_cast<std::uint32_t>(std::lround(cumulative * static_cast<double>(n)));
-    block_start_[b] = std::clamp(at, block_start_[b - 1], static_cast<std::uint32_t>(n));
-  }
-  block_start_[blocks] = static_cast<std::uint32_t>(n);
+  for (std::size_t k = 0; k < b; ++k) cumulative += block_share_[k];
+  return std::clamp<std::int64_t>(std::llround(cumulative * static_cast<double>(n)), 0, n);
 }
 
 template <int D>
@@ -721,12 +739,14 @@ void Engine<D>::rebuild_base_lists() {
   while (true) {
     const auto cap = static_cast<std::size_t>(base_cap_);
     base_scratch_.resize(n * cap);
-    bool overflow = false;
+    int overflow = 0;
     const std::int64_t nn = static_cast<std::int64_t>(n);
     auto build = [&](const auto& map) {
       on_threads([&] {
-#pragma omp for schedule(static) reduction(|| : overflow)
-      for (std::int64_t ii = 0; ii < nn; ++ii) {
+      const auto me = static_cast<std::size_t>(omp_get_thread_num());
+      const auto team = static_cast<std::size_t>(omp_get_num_threads());
+      int over = 0;
+      for (std::int64_t ii = share_start(me, team, nn), hi = share_start(me + 1, team, nn); ii < hi; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
         const Vec<2> q = map.profile(s.pos[i], zb);
@@ -742,13 +762,17 @@ void Engine<D>::rebuild_base_lists() {
               const double dsv = map.ds(q[0], p_.base.s[k]);
               const double dz = q[1] - p_.base.z[k];
               if (dsv * dsv + dz * dz >= reach * reach) continue;
-              if (count == cap) { overflow = true; break; }
+              if (count == cap) { over = 1; break; }
               row[count++] = k;
             }
           }
           sort_row(row, row + count);
         }
         base_start_[i + 1] = count;
+      }
+      if (over) {
+#pragma omp atomic write
+        overflow = 1;
       }
       });
     };

@@ -118,6 +118,7 @@ class Engine {
   void rebuild_base_lists();
   void spatial_sort();
   void size_blocks();
+  std::int64_t share_start(std::size_t b, std::size_t parts, std::int64_t n) const;
   // The forces of the current state; with Kick, each grain's closing half kick too
   // (one pass over the grains fewer).
   enum class After { nothing, kick, kick_and_drift };
