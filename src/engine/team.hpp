@@ -82,10 +82,12 @@ class Team {
  private:
   explicit Team(int threads) : flags_(static_cast<std::size_t>(threads)) {}
 
-  // Spins, then (a CPU shared with other work) yields between looks.
+  // Spins (4096 pauses: about 0.15 ms here, longer than a step's serial part), then yields
+  // between looks: a CPU shared with other work (another run, say) goes to it, and an
+  // idle one comes straight back (a system call, 1 us at most).
   static void wait_until(const std::atomic<std::uint64_t>& a, std::uint64_t at_least) {
     for (unsigned spins = 0; a.load(std::memory_order_acquire) < at_least; ++spins) {
-      if (spins < (1u << 16)) {
+      if (spins < (1u << 12)) {
 #if defined(__x86_64__) || defined(__i386__)
         __builtin_ia32_pause();
 #endif
