@@ -30,7 +30,8 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # auto: the highest level the build machine runs: x86-64-v4 (AVX-512: 32 vector registers,
-# so the force sweep's staging loop spills less; 6% off a one-thread saw2d step against v3),
+# and the force loop does 8 contacts per instruction; a one-thread saw2d bench took 0.938 of
+# the v3 build's time, whole process),
 # x86-64-v3 (AVX2: the force loop does 4 contacts per instruction) or x86-64-v2 (every
 # x86-64 CPU of the last 15 years: inline rounding and popcount). The results are the same
 # bits on every level (-ffp-contract=off below). Set x86-64-v2 for a binary that must run

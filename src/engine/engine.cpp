@@ -583,9 +583,7 @@ void Engine<D>::rebuild_grain_lists() {
       const double half_cf = cf * 0.5;
       // Each thread scans a stretch in proportion to its measured speed (the rows are the
       // same for any stretches).
-      const auto me = static_cast<std::size_t>(omp_get_thread_num());
-      const auto team = static_cast<std::size_t>(omp_get_num_threads());
-      const std::int64_t lo = share_start(me, team, nn), hi = share_start(me + 1, team, nn);
+      const auto [lo, hi] = this_threads_share(nn);
       std::uint32_t* const crossing = cross_slot_.data();
       const std::uint32_t* const block_start = block_start_.data();
       // The block of row lo (the stretches are the blocks unless the team is smaller).
@@ -721,6 +719,14 @@ std::int64_t Engine<D>::share_start(std::size_t b, std::size_t parts, std::int64
   return std::clamp<std::int64_t>(std::llround(cumulative * static_cast<double>(n)), 0, n);
 }
 
+// The calling thread's stretch [first, last) of n items, inside a parallel part.
+template <int D>
+std::pair<std::int64_t, std::int64_t> Engine<D>::this_threads_share(std::int64_t n) const {
+  const auto me = static_cast<std::size_t>(omp_get_thread_num());
+  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  return {share_start(me, team, n), share_start(me + 1, team, n)};
+}
+
 template <int D>
 void Engine<D>::rebuild_base_lists() {
   auto& s = state_;
@@ -743,10 +749,9 @@ void Engine<D>::rebuild_base_lists() {
     const std::int64_t nn = static_cast<std::int64_t>(n);
     auto build = [&](const auto& map) {
       on_threads([&] {
-      const auto me = static_cast<std::size_t>(omp_get_thread_num());
-      const auto team = static_cast<std::size_t>(omp_get_num_threads());
+      const auto [lo, hi] = this_threads_share(nn);
       int over = 0;
-      for (std::int64_t ii = share_start(me, team, nn), hi = share_start(me + 1, team, nn); ii < hi; ++ii) {
+      for (std::int64_t ii = lo; ii < hi; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
         const Vec<2> q = map.profile(s.pos[i], zb);

@@ -119,6 +119,7 @@ class Engine {
   void spatial_sort();
   void size_blocks();
   std::int64_t share_start(std::size_t b, std::size_t parts, std::int64_t n) const;
+  std::pair<std::int64_t, std::int64_t> this_threads_share(std::int64_t n) const;
   // The forces of the current state; with Kick, each grain's closing half kick too
   // (one pass over the grains fewer).
   enum class After { nothing, kick, kick_and_drift };

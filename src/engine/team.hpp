@@ -1,8 +1,8 @@
 #pragma once
 // One OpenMP region kept open across many steps, its threads handed each parallel part
-// in turn. On these VMs a region's start and end cost about 3 us and an OpenMP barrier
-// 1.4 us with two threads (a flag seen across cores: 0.25 us), against a step of 40 us
-// for the paper's 2D bed: libgomp's hand-offs were a tenth of a two-thread step.
+// in turn. On these VMs (micro-tests, two threads) a region's start and end cost about
+// 3 us and libgomp's barrier 1.4 us, a barrier of one flag per thread 0.24 us, against a
+// step of 40 us for the paper's 2D bed: libgomp's hand-offs were a tenth of a step.
 // The leader (thread 0) runs the stepping code; each parallel part it reaches is run on
 // every thread of the team, with the same thread numbers and the same OpenMP worksharing
 // (the region is the team's), so the results are the bits of one region per part.
