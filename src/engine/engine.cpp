@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <type_traits>
 
 #include "engine/team.hpp"
@@ -542,6 +543,7 @@ void Engine<D>::rebuild_grain_lists() {
   grain_grid_.bin(n, [&](std::size_t i) { return s.pos[i]; });
   grain_ref_ = s.pos;
   for (int a = 0; a < 3; ++a) drift_centre_[a] = drift_centre_prev_[a] = 0;
+  if (n > kOwnerMask) throw std::length_error(fmt::format("{} grains: the neighbour lists hold at most {}", n, kOwnerMask));
   const auto& box = p_.container;
   // Compressed rows: each thread scans its block of grains (schedule(static): one
   // contiguous block per thread) into its own buffer, then copies it to its place in
@@ -556,31 +558,35 @@ void Engine<D>::rebuild_grain_lists() {
   grain_start_.assign(n + 1, 0);
   scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   slots_.resize(n);
-  with_min_image(box, [&](const auto sep_in) {
-    on_threads([&] {
-      const auto sep = sep_in;
+  scan_owners_.resize(scan_rows_.size());
+  on_threads([&] {
       const std::int64_t nn = static_cast<std::int64_t>(n);
-      const double skin = p_.skin;
-      const double cf = cutoff_factor(p_.law);
       const auto grid = grain_grid_.view();
       const Vec<D>* const pos = s.pos.data();
       const double* const diam = s.diameter.data();
       std::uint32_t* const start = grain_start_.data();
-      GridSlot* const slot = slots_.data();
       // The grains copied into the grid's binned order, so that a run of cells is one
       // stretch of memory.
 #pragma omp for schedule(static)
       for (std::int64_t k = 0; k < nn; ++k) {
         const std::uint32_t j = grid.items[k];
-        slot[k] = {pos[j], diam[j], j};
+        for (int a = 0; a < D; ++a) slots_.r[a][static_cast<std::size_t>(k)] = pos[j][a];
+        slots_.d[static_cast<std::size_t>(k)] = diam[j];
+        slots_.index[static_cast<std::size_t>(k)] = j;
       }
-      // The thread's buffer lives on its own stack while it grows (no false sharing
-      // of vector headers); its capacity is kept for the next build.
-      std::vector<std::uint32_t> mine;
-      mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
+      CandidateQuery<D> query;
+      query.half_cf = cutoff_factor(p_.law) * 0.5;
+      query.skin = p_.skin;
+      for (int a = 0; a < D; ++a) query.period[a] = box.periodic(a) ? box.hi[a] - box.lo[a] : 0.0;
+      // The thread's buffers live on its own stack while they grow (no false sharing
+      // of vector headers); their capacity is kept for the next build. mine holds the
+      // rows, its_owners each slot's row (see grain_owner_).
+      const auto me = static_cast<std::size_t>(omp_get_thread_num());
+      std::vector<std::uint32_t> mine, its_owners;
+      mine.swap(scan_rows_[me]);
+      its_owners.swap(scan_owners_[me]);
       std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
       std::int64_t first_row = -1;
-      const double half_cf = cf * 0.5;
       // Each thread scans a stretch in proportion to its measured speed (the rows are the
       // same for any stretches).
       const auto [lo, hi] = this_threads_share(nn);
@@ -591,37 +597,32 @@ void Engine<D>::rebuild_grain_lists() {
           std::upper_bound(block_start_.begin(), block_start_.end(), static_cast<std::uint32_t>(lo)) -
           block_start_.begin()) - 1;
       for (std::int64_t ii = lo; ii < hi; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
+        const auto i = static_cast<std::uint32_t>(ii);
         if (first_row < 0) first_row = ii;
         while (blk + 1 < blocks && i >= block_start[blk + 1]) ++blk;
         const std::uint32_t block_hi = block_start[blk + 1];
         const std::size_t row = used;
-        const Vec<D> ri = pos[i];
-        const double di = diam[i];
+        query.r = pos[i];
+        query.d = diam[i];
+        query.i = i;
         const std::uint32_t c = grid.cell_of_item(i);
-        // Room for every candidate, so that the scan can write each one and keep it or
-        // not without a branch (a test that passes about a third of the time mispredicts
-        // about as often as a coin).
-        std::size_t candidates = 0;
+        // Room for every candidate (the test writes each and keeps it or not).
+        std::size_t candidates_here = 0;
         for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run)
-          candidates += grid.slot_end(*run) - grid.slot_begin(*run);
-        if (row + candidates > mine.size()) mine.resize(std::max(2 * mine.size(), row + candidates));
+          candidates_here += grid.slot_end(*run) - grid.slot_begin(*run);
+        const std::size_t need = row + candidates_here + kCandidateSlack;
+        if (need > mine.size()) {
+          mine.resize(std::max(2 * mine.size(), need));
+          its_owners.resize(mine.size());
+        }
         std::uint32_t* const out = mine.data() + row;
         std::size_t count = 0;
         // The spatial sort numbers the grains cell by cell, so most runs hold only
         // lower partners (skipped whole) or only higher ones; in the others the lower
-        // ones are tested too and fail on j > i (a branch per candidate would
-        // mispredict about as often as it is taken).
+        // ones are tested too and fail on j > i.
         for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run) {
           if (grid.top_of(*run) <= i) continue;
-          const std::uint32_t last = grid.slot_end(*run);
-          for (std::uint32_t k = grid.slot_begin(*run); k < last; ++k) {
-            const GridSlot& sj = slot[k];
-            const double reach = half_cf * (di + sj.d) + skin;
-            out[count] = sj.index;
-            count += static_cast<std::size_t>(sj.index > i) &
-                     static_cast<std::size_t>(norm2(sep(ri, sj.r)) < reach * reach);
-          }
+          count += candidates(slots_, grid.slot_begin(*run), grid.slot_end(*run), query, out + count);
         }
         // Sorted by partner: the force sum then has one order whichever list it came
         // from (after a restart the lists are rebuilt from scratch).
@@ -629,6 +630,11 @@ void Engine<D>::rebuild_grain_lists() {
         std::size_t own = count;  // the row's partners in its own block
         while (own > 0 && out[own - 1] >= block_hi) --own;
         crossing[i] = static_cast<std::uint32_t>(count - own);
+        // The slots' row, eight at a time (one store; the next row writes over the rest).
+        std::uint32_t* const owner_out = its_owners.data() + row;
+        for (std::size_t k = 0; k < count; k += kCandidateSlack)
+          for (std::size_t l = 0; l < kCandidateSlack; ++l) owner_out[k + l] = i;
+        for (std::size_t k = own; k < count; ++k) owner_out[k] |= kCrossing;
         used = row + count;
         start[i + 1] = static_cast<std::uint32_t>(count);
       }
@@ -642,12 +648,15 @@ void Engine<D>::rebuild_grain_lists() {
         }
         max_row_ = longest;
         grain_nbr_.resize(start[n]);
+        grain_owner_.resize(start[n]);
       }
-      if (first_row >= 0)
-        std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used),
-                  grain_nbr_.begin() + start[static_cast<std::size_t>(first_row)]);
-      mine.swap(scan_rows_[static_cast<std::size_t>(omp_get_thread_num())]);
-    });
+      if (first_row >= 0) {
+        const auto at = static_cast<std::ptrdiff_t>(start[static_cast<std::size_t>(first_row)]);
+        std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used), grain_nbr_.begin() + at);
+        std::copy(its_owners.begin(), its_owners.begin() + static_cast<std::ptrdiff_t>(used), grain_owner_.begin() + at);
+      }
+      mine.swap(scan_rows_[me]);
+      its_owners.swap(scan_owners_[me]);
   });
   // The pairs that cross from one block into a later one (few: those near the blocks'
   // ends), seen from both partners.
@@ -864,6 +873,7 @@ void Engine<D>::forces() {
       Spin<D>* const torque = s.torque.data();
       const std::uint32_t* const g_start = grain_start_.data();
       const std::uint32_t* const g_nbr = grain_nbr_.data();
+      const std::uint32_t* const g_owner = grain_owner_.data();
       const std::uint32_t* const x_slot = cross_slot_.data();
       const std::uint32_t* const x_index = cross_index_.data();
       const LowerCross* const lower = lower_cross_.data();
@@ -886,8 +896,9 @@ void Engine<D>::forces() {
       // Rows staged together: kChunk, or fewer where their contacts might not fit.
       const std::uint32_t chunk_rows = static_cast<std::uint32_t>(std::clamp<std::size_t>(
           Staged::kCap / (std::max<std::size_t>(1, max_row_) + static_cast<std::size_t>(base_cap_)), 1, kChunk));
-      st.reserve(kChunk);
+      st.reserve();
       double* const sc = st.columns.data();
+      std::uint32_t* const si = st.i.data();
       std::uint32_t* const sj = st.j.data();
       auto col = [sc](int c) __attribute__((always_inline)) { return sc + static_cast<std::size_t>(c) * Staged::kStride; };
 
@@ -970,18 +981,26 @@ void Engine<D>::forces() {
           force[x.j] -= pf[x.q];
           if constexpr (Tr) torque[x.j] += pt[x.q] * diam[x.j];
         }
-        // 3. The sweep, a chunk of rows at a time: their in-range contacts are staged
-        // (each row's pairs, then its base contacts; written whether in range or not, kept
-        // or not without a branch: a branch on the range test mispredicts often), their
-        // forces computed in one loop with no branch per contact (vectorised: the roots
-        // and divisions of several contacts in one instruction), then added to the grains
-        // row by row in the rows' order. Staging row i' reads only itself and its higher
-        // partners, which no earlier row of the chunk has kicked or drifted.
+        // 3. The sweep, a chunk of rows at a time. Their in-range contacts are staged
+        // (the chunk's pairs in list order, then its base contacts; each written whether in
+        // range or not and kept or not without a branch: a branch on the range test
+        // mispredicts often), their forces computed in one loop with no branch per contact
+        // (vectorised: the roots and divisions of several contacts in one instruction),
+        // then added to the grains. Every loop runs over the whole chunk, not row by row:
+        // a row has one to four pairs, and a loop that short ends with a mispredicted
+        // branch about every time. The sums keep their order: grain i's terms come from
+        // rows <= i only, so adding the chunk's pairs in list order, then the rows'
+        // crossing pairs, then the base contacts, adds each grain's lower partners, its
+        // own pairs, its crossing pairs and its base contacts in that order, as a row by
+        // row sweep does. Staging reads only the chunk's rows and their higher partners,
+        // which no row has kicked or drifted yet (that comes after the chunk's sums).
         for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += chunk_rows) {
           const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + chunk_rows);
           std::uint32_t m = 0;
-          auto stage = [&](const Vec<D>& d, double r2, double sigma, const Vec<D>& v_ij,
-                           const Spin<D>& spin_half) __attribute__((always_inline)) {
+          auto stage = [&](std::uint32_t i, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
+                           const Vec<D>& v_ij, const Spin<D>& spin_half, bool keep) __attribute__((always_inline)) {
+            si[m] = i;
+            sj[m] = j;
             for (int a = 0; a < D; ++a) {
               col(Staged::kD + a)[m] = d[a];
               col(Staged::kV + a)[m] = v_ij[a];
@@ -992,36 +1011,41 @@ void Engine<D>::forces() {
             }
             col(Staged::kR2)[m] = r2;
             col(Staged::kSigma)[m] = sigma;
-            m += r2 < range_squared(cf, sigma) ? 1 : 0;
+            m += keep ? 1 : 0;
           };
-          for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
-            const Vec<D> ri = pos[i];
-            const Vec<D> vi = vel[i];
+          // The bounds read once: the stores into the staging buffers might alias them, as
+          // far as the compiler can tell, so a bound in the loop condition is reloaded each pass.
+          for (std::uint32_t p = g_start[chunk_lo], p_end = g_start[chunk_hi]; p < p_end; ++p) {
+            const std::uint32_t o = g_owner[p];
+            const std::uint32_t i = o & kOwnerMask, j = g_nbr[p];
             const double di = diam[i];
-            const Spin<D> wi = spin[i] * di;
-            // The bounds read once: the stores into sj might alias them, as far as the
-            // compiler can tell, so a bound in the loop condition is reloaded each pass.
-            for (std::uint32_t p = g_start[i], p_end = x_slot[i]; p < p_end; ++p) {
-              const std::uint32_t j = g_nbr[p];
-              const Vec<D> d = sep(ri, pos[j]);
-              const double sigma = 0.5 * (di + diam[j]);
-              sj[m] = j;
-              stage(d, norm2(d), sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
-            }
-            st.row_end[i - chunk_lo] = m;
-            const std::uint32_t kb_lo = b_start[i], kb_hi = b_start[i + 1];
-            if (kb_hi > kb_lo) {
-              const Vec<2> qi = map.profile(ri, zb);
-              const BasePartner<D> bp = base_partner(vi, spin[i], di, base_d, vb);
-              for (std::uint32_t kb = kb_lo; kb < kb_hi; ++kb) {
-                const std::uint32_t bk = b_nbr[kb];
-                double r2;
-                const Vec<D> d = base_separation(map, ri, qi, base_s[bk], base_z[bk], r2);
-                stage(d, r2, bp.sigma, bp.v_ij, bp.spin_half);
-              }
-            }
-            st.base_end[i - chunk_lo] = m;
+            const Vec<D> d = sep(pos[i], pos[j]);
+            const double sigma = 0.5 * (di + diam[j]);
+            const double r2 = norm2(d);
+            // A crossing pair's force is in the pair buffer already (step 1).
+            const bool keep = (r2 < range_squared(cf, sigma)) & ((o & kCrossing) == 0);
+            stage(i, j, d, r2, sigma, vel[i] - vel[j], (spin[i] * di + spin[j] * diam[j]) * 0.5, keep);
           }
+          const std::uint32_t pairs = m;
+          // The base contacts row by row: most rows have none, and what a grain's contacts
+          // share (its profile point: a root for a torus) is worked out once.
+          for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
+            const std::uint32_t kb_lo = b_start[i], kb_hi = b_start[i + 1];
+            if (kb_hi == kb_lo) continue;
+            const Vec<D> ri = pos[i];
+            const Vec<2> qi = map.profile(ri, zb);
+            const BasePartner<D> bp = base_partner(vel[i], spin[i], diam[i], base_d, vb);
+            for (std::uint32_t kb = kb_lo; kb < kb_hi; ++kb) {
+              const std::uint32_t bk = b_nbr[kb];
+              double r2;
+              const Vec<D> d = base_separation(map, ri, qi, base_s[bk], base_z[bk], r2);
+              stage(i, 0, d, r2, bp.sigma, bp.v_ij, bp.spin_half, r2 < range_squared(cf, bp.sigma));
+            }
+          }
+          // Whether a contact may overlap more than the largest so far (found without a
+          // branch per contact; which one, and by how much, is looked up only then).
+          const double overlap_so_far = overlap;
+          int deeper = 0;
 #pragma GCC ivdep
           for (std::uint32_t k = 0; k < m; ++k) {
             Vec<D> d, v;
@@ -1034,13 +1058,15 @@ void Engine<D>::forces() {
               if constexpr (D == 2) spin_half = col(Staged::kSh)[k];
               else for (int a = 0; a < 3; ++a) spin_half[a] = col(Staged::kSh + a)[k];
             }
-            const PairForce c = pair_force(d, col(Staged::kR2)[k], col(Staged::kSigma)[k], v, spin_half);
+            const double sigma = col(Staged::kSigma)[k];
+            const PairForce c = pair_force(d, col(Staged::kR2)[k], sigma, v, spin_half);
             for (int a = 0; a < D; ++a) col(Staged::kF + a)[k] = c.f[a];
             if constexpr (Tr) {
               if constexpr (D == 2) col(Staged::kT)[k] = c.t;
               else for (int a = 0; a < 3; ++a) col(Staged::kT + a)[k] = c.t[a];
             }
             col(Staged::kR)[k] = c.r;
+            deeper |= static_cast<int>(sigma - c.r > overlap_so_far * sigma);
           }
           auto force_of = [&](std::uint32_t k) __attribute__((always_inline)) {
             Vec<D> out;
@@ -1053,39 +1079,42 @@ void Engine<D>::forces() {
             else for (int a = 0; a < 3; ++a) out[a] = col(Staged::kT + a)[k];
             return out;
           };
-          std::uint32_t k = 0;
-          for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
-            const double di = diam[i];
-            Vec<D> f = force[i];
-            Spin<D> tq = torque[i];
-            for (const std::uint32_t end = st.row_end[i - chunk_lo]; k < end; ++k) {
-              const std::uint32_t j = sj[k];
-              const Vec<D> fk = force_of(k);
-              f += fk;
-              force[j] -= fk;
-              if constexpr (Tr) {
-                const Spin<D> tk = torque_of(k);
-                tq += tk * di;
-                torque[j] += tk * diam[j];
+          for (std::uint32_t k = 0; k < pairs; ++k) {
+            const std::uint32_t i = si[k], j = sj[k];
+            const Vec<D> fk = force_of(k);
+            force[i] += fk;
+            force[j] -= fk;
+            if constexpr (Tr) {
+              const Spin<D> tk = torque_of(k);
+              torque[i] += tk * diam[i];
+              torque[j] += tk * diam[j];
+            }
+          }
+          if (x_index[chunk_lo] != x_index[chunk_hi]) {
+            for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i)
+              for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
+                force[i] += pf[q];
+                if constexpr (Tr) torque[i] += pt[q] * diam[i];
               }
-              note(col(Staged::kR)[k], col(Staged::kSigma)[k], i, j);
-            }
-            for (std::uint32_t q = x_index[i]; q < x_index[i + 1]; ++q) {
-              f += pf[q];
-              if constexpr (Tr) tq += pt[q] * di;
-            }
-            for (const std::uint32_t end = st.base_end[i - chunk_lo]; k < end; ++k) {
-              f += force_of(k);
-              if constexpr (Tr) tq += torque_of(k) * di;
+          }
+          for (std::uint32_t k = pairs; k < m; ++k) {
+            const std::uint32_t i = si[k];
+            force[i] += force_of(k);
+            if constexpr (Tr) torque[i] += torque_of(k) * diam[i];
+          }
+          if (deeper) {
+            for (std::uint32_t k = 0; k < m; ++k) {
               const double before = overlap;
               note_overlap(col(Staged::kR)[k], col(Staged::kSigma)[k], overlap);
-              if (overlap != before) worst = {overlap, i, 0, true};
+              if (overlap != before) worst = {overlap, si[k], sj[k], k >= pairs};
             }
-            force[i] = f;
-            torque[i] = tq;
-            // Every pair of grain i is in: kick it (its higher partners, not yet kicked,
-            // read its velocity no more), and inside advance start its next step.
-            if constexpr (Kick) {
+          }
+          // Every pair of the chunk's grains is in: kick them (their higher partners, not
+          // yet kicked, read their velocities no more), and inside advance start their next step.
+          if constexpr (Kick) {
+            for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
+              const Vec<D> f = force[i];
+              const Spin<D> tq = torque[i];
               const Vec<D> v = vel[i] + f * (h * inv_mass[i]);
               const Spin<D> w = spin[i] + tq * (h * inv_inertia[i]);
               if constexpr (Drifting) {

@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "engine/candidate_test.hpp"
 #include "engine/cell_grid.hpp"
 #include "engine/state.hpp"
 #include "geometry/base_profile.hpp"
@@ -146,10 +147,14 @@ class Engine {
   // first), which is exactly the order, and so the bits, of a full loop over partners;
   // the pairs that cross thread blocks pass through pair_force_. See forces().
   std::vector<std::uint32_t> grain_start_, grain_nbr_;
+  // Per list slot: the row's grain, with kCrossing set on the row's crossing tail (see
+  // cross_slot_), so that the force sweep walks a chunk's pairs as one flat loop (a loop
+  // per row, one to four pairs long, ends with a mispredicted branch about every row).
+  std::vector<std::uint32_t> grain_owner_;
+  static constexpr std::uint32_t kCrossing = 0x80000000u, kOwnerMask = 0x7fffffffu;
   std::size_t max_row_ = 0;  // the longest row
-  std::vector<std::vector<std::uint32_t>> scan_rows_;  // per thread: its rows during a build
-  struct GridSlot { Vec<D> r; double d; std::uint32_t index; };
-  std::vector<GridSlot> slots_;  // the grains in the grid's binned order, during a build
+  std::vector<std::vector<std::uint32_t>> scan_rows_, scan_owners_;  // per thread: its rows during a build
+  SlotColumns<D> slots_;  // the grains in the grid's binned order, during a build
   // The force sweep's blocks, fixed at each list build: block b holds grains
   // block_start_[b] .. block_start_[b + 1] - 1.
   std::vector<std::uint32_t> block_start_;
@@ -187,15 +192,12 @@ class Engine {
     static constexpr int kSh = 3 * D, kT = 3 * D + kSpinParts;  // spins' half sum, torque per diameter
     static constexpr int kR2 = 3 * D + 2 * kSpinParts, kR = kR2 + 1, kSigma = kR2 + 2, kColumns = kR2 + 3;
     std::vector<double> columns;
-    std::vector<std::uint32_t> j;
-    // Per grain of the chunk: its pairs end at row_end, its base contacts at base_end.
-    std::vector<std::uint32_t> row_end, base_end;
-    void reserve(std::size_t rows) {
-      if (row_end.size() >= rows) return;
+    std::vector<std::uint32_t> i, j;  // the contact's grains (j: the partner; 0 for the base)
+    void reserve() {
+      if (!j.empty()) return;
       columns.resize(kColumns * kStride);
+      i.resize(kCap);
       j.resize(kCap);
-      row_end.resize(rows);
-      base_end.resize(rows);
     }
   };
   std::vector<Staged> staged_;

@@ -1,0 +1,110 @@
+#pragma once
+// The neighbour-list build's inner test: which grains of one run of cell-grid slots are
+// a row's partners (a higher index, and within reach: the interaction range plus the
+// skin). Most of a build's time is this test; with AVX-512 it takes eight candidates
+// to an instruction. Both versions make the same decisions from the same IEEE operations
+// in the same order (no fused multiply-adds: the build has -ffp-contract=off), so the
+// lists do not depend on which one the machine runs.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define GRANSEG_CANDIDATES_AVX512 1
+#endif
+
+#include "model/vec.hpp"
+
+namespace granseg {
+
+// The grains in the grid's binned order, one column per quantity (a run of cells is
+// one stretch of each column).
+template <int D>
+struct SlotColumns {
+  std::vector<double> r[D], d;
+  std::vector<std::uint32_t> index;
+  void resize(std::size_t n) {
+    for (auto& c : r) c.resize(n);
+    d.resize(n);
+    index.resize(n);
+  }
+};
+
+// Row i's grain and what the test needs of the box.
+template <int D>
+struct CandidateQuery {
+  Vec<D> r;
+  double d = 0;
+  std::uint32_t i = 0;
+  double half_cf = 0, skin = 0;  // reach = half_cf (d_i + d_j) + skin
+  double period[D] = {};         // > 0: the axis is periodic with this length
+};
+
+// The room past the last written entry that candidates() may write into.
+inline constexpr std::size_t kCandidateSlack = 8;
+
+// The reference version, one candidate at a time: writes each candidate and advances
+// only for a partner (a branch on the test would mispredict about as often as not).
+template <int D>
+std::size_t candidates_scalar(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t k1,
+                              const CandidateQuery<D>& q, std::uint32_t* out) {
+  std::size_t count = 0;
+  for (std::uint32_t k = k0; k < k1; ++k) {
+    double r2 = 0;
+    for (int a = 0; a < D; ++a) {
+      double x = q.r[a] - s.r[a][k];
+      if (q.period[a] > 0) {  // the minimum image, as Container::separation takes it
+        if (x > 0.5 * q.period[a]) x -= q.period[a];
+        else if (x < -0.5 * q.period[a]) x += q.period[a];
+      }
+      r2 += x * x;
+    }
+    const double reach = q.half_cf * (q.d + s.d[k]) + q.skin;
+    out[count] = s.index[k];
+    count += static_cast<std::size_t>(s.index[k] > q.i) & static_cast<std::size_t>(r2 < reach * reach);
+  }
+  return count;
+}
+
+// Writes the partners among slots [k0, k1) to out in slot order and returns how many;
+// out needs room for k1 - k0 + kCandidateSlack entries.
+template <int D>
+std::size_t candidates(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t k1, const CandidateQuery<D>& q,
+                       std::uint32_t* out) {
+#ifdef GRANSEG_CANDIDATES_AVX512
+  std::size_t count = 0;
+  const __m512d half_cf = _mm512_set1_pd(q.half_cf), di = _mm512_set1_pd(q.d), skin = _mm512_set1_pd(q.skin);
+  const __m256i i = _mm256_set1_epi32(static_cast<int>(q.i));
+  for (std::uint32_t k = k0; k < k1; k += 8) {
+    const std::uint32_t left = k1 - k;
+    const __mmask8 live = left >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << left) - 1u);
+    __m512d r2 = _mm512_setzero_pd();
+    for (int a = 0; a < D; ++a) {
+      __m512d x = _mm512_sub_pd(_mm512_set1_pd(q.r[a]), _mm512_maskz_loadu_pd(live, s.r[a].data() + k));
+      if (q.period[a] > 0) {
+        const __m512d L = _mm512_set1_pd(q.period[a]), half = _mm512_set1_pd(0.5 * q.period[a]);
+        const __mmask8 above = _mm512_cmp_pd_mask(x, half, _CMP_GT_OQ);
+        const __mmask8 below = static_cast<__mmask8>(_mm512_cmp_pd_mask(x, _mm512_sub_pd(_mm512_setzero_pd(), half),
+                                                                        _CMP_LT_OQ) & ~above);
+        x = _mm512_mask_sub_pd(x, above, x, L);
+        x = _mm512_mask_add_pd(x, below, x, L);
+      }
+      r2 = _mm512_add_pd(r2, _mm512_mul_pd(x, x));
+    }
+    const __m512d reach = _mm512_add_pd(_mm512_mul_pd(half_cf, _mm512_add_pd(di, _mm512_maskz_loadu_pd(live, s.d.data() + k))), skin);
+    const __mmask8 near = static_cast<__mmask8>(_mm512_cmp_pd_mask(r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ) & live);
+    const __m256i j = _mm256_maskz_loadu_epi32(live, s.index.data() + k);
+    const __mmask8 keep = _mm256_mask_cmpgt_epu32_mask(near, j, i);
+    // The register form of the compress, then a plain store: the form that stores to
+    // memory itself is very slow on some processors (AMD Zen 4).
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + count), _mm256_maskz_compress_epi32(keep, j));
+    count += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  return count;
+#else
+  return candidates_scalar(s, k0, k1, q, out);
+#endif
+}
+
+}  // namespace granseg
