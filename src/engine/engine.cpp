@@ -891,7 +891,10 @@ void Engine<D>::forces() {
       const int t = omp_get_thread_num();
       DriftTally tally;
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)].grains : nullptr;
-      constexpr std::uint32_t kChunk = 16;  // rows staged together
+      // Rows staged together: each chunk's loops start and end once (their set-up and the
+      // vector loop's tail), so long chunks pay off; on saw2d 32, 64 and 128 rows were each
+      // about 3% faster than half as many, 256 no faster (the staging buffers hold 4096).
+      constexpr std::uint32_t kChunk = 128;
       Staged& st = staged_[static_cast<std::size_t>(t)];
       // Rows staged together: kChunk, or fewer where their contacts might not fit.
       const std::uint32_t chunk_rows = static_cast<std::uint32_t>(std::clamp<std::size_t>(
