@@ -39,6 +39,23 @@ Vec<D> transverse_part(const Vec<D>& f, const Vec<D>& n) { return f - n * dot(f,
 //   r = 1.05:       8.399072907851222;  r = 1.1: 1.5880953898240584
 //   sigma = r = 0.5: 48/0.5 * 1/2 = 48  (F scales as 1/sigma at fixed r/sigma)
 //   eps = 2 doubles it.
+// norm2 skips dot's leading +0: the same bits for every vector, zeros of either sign,
+// infinities and NaNs included.
+TEST(ModelVec, Norm2HasTheBitsOfDot) {
+  std::mt19937 rng(5);
+  const double special[] = {0.0, -0.0, 1e-300, -1e300, INFINITY, -INFINITY, NAN};
+  auto pick = [&] {
+    return rng() % 3 == 0 ? special[rng() % 7] : std::uniform_real_distribution<double>(-10, 10)(rng);
+  };
+  for (int k = 0; k < 20000; ++k) {
+    const Vec2 a{{pick(), pick()}};
+    const Vec3 b{{pick(), pick(), pick()}};
+    const double n2 = norm2(a), d2 = dot(a, a), n3 = norm2(b), d3 = dot(b, b);
+    ASSERT_EQ(std::memcmp(&n2, &d2, sizeof n2), 0) << a[0] << " " << a[1];
+    ASSERT_EQ(std::memcmp(&n3, &d3, sizeof n3), 0) << b[0] << " " << b[1] << " " << b[2];
+  }
+}
+
 TEST(ModelNormalLaws, WcaHandValues) {
   const WcaLaw wca{1.0};
   EXPECT_NEAR(wca.magnitude(1.0, 1.0), 24.0, 1e-12);

@@ -36,8 +36,15 @@ constexpr double dot(const Vec<D>& a, const Vec<D>& b) {
   for (int i = 0; i < D; ++i) s += a.c[i] * b.c[i];
   return s;
 }
+// The same bits as dot(a, a), one addition fewer: dot's sum starts at +0, and +0 + x is
+// x for every square x (only -0 would change, and no square is -0); the compiler may not
+// drop that addition by itself (without -ffast-math it must keep +0 + -0 = +0).
 template <int D>
-constexpr double norm2(const Vec<D>& a) { return dot(a, a); }
+constexpr double norm2(const Vec<D>& a) {
+  double s = a.c[0] * a.c[0];
+  for (int i = 1; i < D; ++i) s += a.c[i] * a.c[i];
+  return s;
+}
 template <int D>
 inline double norm(const Vec<D>& a) { return std::sqrt(norm2(a)); }
 
