@@ -989,9 +989,10 @@ void Engine<D>::forces() {
         // range or not and kept or not without a branch: a branch on the range test
         // mispredicts often), their forces computed in one loop with no branch per contact
         // (vectorised: the roots and divisions of several contacts in one instruction),
-        // then added to the grains. Every loop runs over the whole chunk, not row by row:
-        // a row has one to four pairs, and a loop that short ends with a mispredicted
-        // branch about every time. The sums keep their order: grain i's terms come from
+        // then added to the grains. The pairs are staged and added in loops over the whole
+        // chunk, not row by row (rows hold one to four pairs; measured on one thread: 0.984
+        // of the time of row-by-row loops, from the adding and the kicks; the base contacts
+        // in one loop were slower, 1.03). The sums keep their order: grain i's terms come from
         // rows <= i only, so adding the chunk's pairs in list order, then the rows'
         // crossing pairs, then the base contacts, adds each grain's lower partners, its
         // own pairs, its crossing pairs and its base contacts in that order, as a row by

@@ -148,8 +148,8 @@ class Engine {
   // the pairs that cross thread blocks pass through pair_force_. See forces().
   std::vector<std::uint32_t> grain_start_, grain_nbr_;
   // Per list slot: the row's grain, with kCrossing set on the row's crossing tail (see
-  // cross_slot_), so that the force sweep walks a chunk's pairs as one flat loop (a loop
-  // per row, one to four pairs long, ends with a mispredicted branch about every row).
+  // cross_slot_), so that the force sweep walks a chunk's pairs in one loop, not a short
+  // loop per row (see forces()).
   std::vector<std::uint32_t> grain_owner_;
   static constexpr std::uint32_t kCrossing = 0x80000000u, kOwnerMask = 0x7fffffffu;
   std::size_t max_row_ = 0;  // the longest row
