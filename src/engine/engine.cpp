@@ -760,6 +760,9 @@ void Engine<D>::rebuild_base_lists() {
       on_threads([&] {
       const auto [lo, hi] = this_threads_share(nn);
       int over = 0;
+      std::vector<std::uint32_t> found;  // a row's candidates
+      const double* const base_s = p_.base.s.data();
+      const double* const base_z = p_.base.z.data();
       for (std::int64_t ii = lo; ii < hi; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
@@ -768,18 +771,27 @@ void Engine<D>::rebuild_base_lists() {
         base_inv_slack2_[i] = 1.0 / (slack * slack);
         std::uint32_t count = 0;
         if (q[1] < top + reach) {
-          std::uint32_t* row = base_scratch_.data() + i * cap;
           const std::uint32_t c = base_grid_.cell_of(q);
+          std::size_t candidates_here = 0;
+          for (auto* cn = base_grid_.neighbours_begin(c); cn != base_grid_.neighbours_end(c); ++cn)
+            candidates_here += static_cast<std::size_t>(base_grid_.end(*cn) - base_grid_.begin(*cn));
+          if (found.size() < candidates_here) found.resize(2 * candidates_here);
+          // Each candidate written, kept or not without a branch (as in the grain lists).
           for (auto* cn = base_grid_.neighbours_begin(c); cn != base_grid_.neighbours_end(c); ++cn) {
             for (auto* pk = base_grid_.begin(*cn); pk != base_grid_.end(*cn); ++pk) {
               const std::uint32_t k = *pk;
-              const double dsv = map.ds(q[0], p_.base.s[k]);
-              const double dz = q[1] - p_.base.z[k];
-              if (dsv * dsv + dz * dz >= reach * reach) continue;
-              if (count == cap) { over = 1; break; }
-              row[count++] = k;
+              const double dsv = map.ds(q[0], base_s[k]);
+              const double dz = q[1] - base_z[k];
+              found[count] = k;
+              count += static_cast<std::uint32_t>(dsv * dsv + dz * dz < reach * reach);
             }
           }
+          if (count > cap) {
+            over = 1;
+            count = 0;
+          }
+          std::uint32_t* row = base_scratch_.data() + i * cap;
+          std::copy(found.begin(), found.begin() + count, row);
           sort_row(row, row + count);
         }
         base_start_[i + 1] = count;
