@@ -1,8 +1,9 @@
 #pragma once
 // The neighbour-list build's inner test: which grains of one run of cell-grid slots are
 // a row's partners (a higher index, and within reach: the interaction range plus the
-// skin). Most of a build's time is this test; with AVX-512 it takes eight candidates
-// to an instruction. Both versions make the same decisions from the same IEEE operations
+// skin): a third of the scan's samples in a one-thread profile (session 13). With AVX-512
+// it takes eight candidates to an instruction (saw2d, one thread: the grain-list build
+// went from 20.4% to 15.8% of the run's samples). Both versions make the same decisions from the same IEEE operations
 // in the same order (no fused multiply-adds: the build has -ffp-contract=off), so the
 // lists do not depend on which one the machine runs.
 #include <cstddef>
@@ -97,7 +98,7 @@ std::size_t candidates(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t 
     const __m256i j = _mm256_maskz_loadu_epi32(live, s.index.data() + k);
     const __mmask8 keep = _mm256_mask_cmpgt_epu32_mask(near, j, i);
     // The register form of the compress, then a plain store: the form that stores to
-    // memory itself is very slow on some processors (AMD Zen 4).
+    // memory is microcoded on AMD Zen 4 (published instruction tables; not timed here).
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + count), _mm256_maskz_compress_epi32(keep, j));
     count += static_cast<std::size_t>(__builtin_popcount(keep));
   }

@@ -560,103 +560,103 @@ void Engine<D>::rebuild_grain_lists() {
   slots_.resize(n);
   scan_owners_.resize(scan_rows_.size());
   on_threads([&] {
-      const std::int64_t nn = static_cast<std::int64_t>(n);
-      const auto grid = grain_grid_.view();
-      const Vec<D>* const pos = s.pos.data();
-      const double* const diam = s.diameter.data();
-      std::uint32_t* const start = grain_start_.data();
-      // The grains copied into the grid's binned order, so that a run of cells is one
-      // stretch of memory.
+    const std::int64_t nn = static_cast<std::int64_t>(n);
+    const auto grid = grain_grid_.view();
+    const Vec<D>* const pos = s.pos.data();
+    const double* const diam = s.diameter.data();
+    std::uint32_t* const start = grain_start_.data();
+    // The grains copied into the grid's binned order, so that a run of cells is one
+    // stretch of memory.
 #pragma omp for schedule(static)
-      for (std::int64_t k = 0; k < nn; ++k) {
-        const std::uint32_t j = grid.items[k];
-        for (int a = 0; a < D; ++a) slots_.r[a][static_cast<std::size_t>(k)] = pos[j][a];
-        slots_.d[static_cast<std::size_t>(k)] = diam[j];
-        slots_.index[static_cast<std::size_t>(k)] = j;
+    for (std::int64_t k = 0; k < nn; ++k) {
+      const std::uint32_t j = grid.items[k];
+      for (int a = 0; a < D; ++a) slots_.r[a][static_cast<std::size_t>(k)] = pos[j][a];
+      slots_.d[static_cast<std::size_t>(k)] = diam[j];
+      slots_.index[static_cast<std::size_t>(k)] = j;
+    }
+    CandidateQuery<D> query;
+    query.half_cf = cutoff_factor(p_.law) * 0.5;
+    query.skin = p_.skin;
+    for (int a = 0; a < D; ++a) query.period[a] = box.periodic(a) ? box.hi[a] - box.lo[a] : 0.0;
+    // The thread's buffers live on its own stack while they grow (no false sharing
+    // of vector headers); their capacity is kept for the next build. mine holds the
+    // rows, its_owners each slot's row (see grain_owner_).
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    std::vector<std::uint32_t> mine, its_owners;
+    mine.swap(scan_rows_[me]);
+    its_owners.swap(scan_owners_[me]);
+    std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
+    std::int64_t first_row = -1;
+    // Each thread scans a stretch in proportion to its measured speed (the rows are the
+    // same for any stretches).
+    const auto [lo, hi] = this_threads_share(nn);
+    std::uint32_t* const crossing = cross_slot_.data();
+    const std::uint32_t* const block_start = block_start_.data();
+    // The block of row lo (the stretches are the blocks unless the team is smaller).
+    std::size_t blk = static_cast<std::size_t>(
+        std::upper_bound(block_start_.begin(), block_start_.end(), static_cast<std::uint32_t>(lo)) -
+        block_start_.begin()) - 1;
+    for (std::int64_t ii = lo; ii < hi; ++ii) {
+      const auto i = static_cast<std::uint32_t>(ii);
+      if (first_row < 0) first_row = ii;
+      while (blk + 1 < blocks && i >= block_start[blk + 1]) ++blk;
+      const std::uint32_t block_hi = block_start[blk + 1];
+      const std::size_t row = used;
+      query.r = pos[i];
+      query.d = diam[i];
+      query.i = i;
+      const std::uint32_t c = grid.cell_of_item(i);
+      // Room for every candidate (the test writes each and keeps it or not).
+      std::size_t candidates_here = 0;
+      for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run)
+        candidates_here += grid.slot_end(*run) - grid.slot_begin(*run);
+      const std::size_t need = row + candidates_here + kCandidateSlack;
+      if (need > mine.size()) {
+        mine.resize(std::max(2 * mine.size(), need));
+        its_owners.resize(mine.size());
       }
-      CandidateQuery<D> query;
-      query.half_cf = cutoff_factor(p_.law) * 0.5;
-      query.skin = p_.skin;
-      for (int a = 0; a < D; ++a) query.period[a] = box.periodic(a) ? box.hi[a] - box.lo[a] : 0.0;
-      // The thread's buffers live on its own stack while they grow (no false sharing
-      // of vector headers); their capacity is kept for the next build. mine holds the
-      // rows, its_owners each slot's row (see grain_owner_).
-      const auto me = static_cast<std::size_t>(omp_get_thread_num());
-      std::vector<std::uint32_t> mine, its_owners;
-      mine.swap(scan_rows_[me]);
-      its_owners.swap(scan_owners_[me]);
-      std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
-      std::int64_t first_row = -1;
-      // Each thread scans a stretch in proportion to its measured speed (the rows are the
-      // same for any stretches).
-      const auto [lo, hi] = this_threads_share(nn);
-      std::uint32_t* const crossing = cross_slot_.data();
-      const std::uint32_t* const block_start = block_start_.data();
-      // The block of row lo (the stretches are the blocks unless the team is smaller).
-      std::size_t blk = static_cast<std::size_t>(
-          std::upper_bound(block_start_.begin(), block_start_.end(), static_cast<std::uint32_t>(lo)) -
-          block_start_.begin()) - 1;
-      for (std::int64_t ii = lo; ii < hi; ++ii) {
-        const auto i = static_cast<std::uint32_t>(ii);
-        if (first_row < 0) first_row = ii;
-        while (blk + 1 < blocks && i >= block_start[blk + 1]) ++blk;
-        const std::uint32_t block_hi = block_start[blk + 1];
-        const std::size_t row = used;
-        query.r = pos[i];
-        query.d = diam[i];
-        query.i = i;
-        const std::uint32_t c = grid.cell_of_item(i);
-        // Room for every candidate (the test writes each and keeps it or not).
-        std::size_t candidates_here = 0;
-        for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run)
-          candidates_here += grid.slot_end(*run) - grid.slot_begin(*run);
-        const std::size_t need = row + candidates_here + kCandidateSlack;
-        if (need > mine.size()) {
-          mine.resize(std::max(2 * mine.size(), need));
-          its_owners.resize(mine.size());
-        }
-        std::uint32_t* const out = mine.data() + row;
-        std::size_t count = 0;
-        // The spatial sort numbers the grains cell by cell, so most runs hold only
-        // lower partners (skipped whole) or only higher ones; in the others the lower
-        // ones are tested too and fail on j > i.
-        for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run) {
-          if (grid.top_of(*run) <= i) continue;
-          count += candidates(slots_, grid.slot_begin(*run), grid.slot_end(*run), query, out + count);
-        }
-        // Sorted by partner: the force sum then has one order whichever list it came
-        // from (after a restart the lists are rebuilt from scratch).
-        sort_row(out, out + count);
-        std::size_t own = count;  // the row's partners in its own block
-        while (own > 0 && out[own - 1] >= block_hi) --own;
-        crossing[i] = static_cast<std::uint32_t>(count - own);
-        // The slots' row, eight at a time (one store; the next row writes over the rest).
-        std::uint32_t* const owner_out = its_owners.data() + row;
-        for (std::size_t k = 0; k < count; k += kCandidateSlack)
-          for (std::size_t l = 0; l < kCandidateSlack; ++l) owner_out[k + l] = i;
-        for (std::size_t k = own; k < count; ++k) owner_out[k] |= kCrossing;
-        used = row + count;
-        start[i + 1] = static_cast<std::uint32_t>(count);
+      std::uint32_t* const out = mine.data() + row;
+      std::size_t count = 0;
+      // The spatial sort numbers the grains cell by cell, so most runs hold only
+      // lower partners (skipped whole) or only higher ones; in the others the lower
+      // ones are tested too and fail on j > i.
+      for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run) {
+        if (grid.top_of(*run) <= i) continue;
+        count += candidates(slots_, grid.slot_begin(*run), grid.slot_end(*run), query, out + count);
       }
+      // Sorted by partner: the force sum then has one order whichever list it came
+      // from (after a restart the lists are rebuilt from scratch).
+      sort_row(out, out + count);
+      std::size_t own = count;  // the row's partners in its own block
+      while (own > 0 && out[own - 1] >= block_hi) --own;
+      crossing[i] = static_cast<std::uint32_t>(count - own);
+      // The slots' row, eight at a time (one store; the next row writes over the rest).
+      std::uint32_t* const owner_out = its_owners.data() + row;
+      for (std::size_t k = 0; k < count; k += kCandidateSlack)
+        for (std::size_t l = 0; l < kCandidateSlack; ++l) owner_out[k + l] = i;
+      for (std::size_t k = own; k < count; ++k) owner_out[k] |= kCrossing;
+      used = row + count;
+      start[i + 1] = static_cast<std::uint32_t>(count);
+    }
 #pragma omp barrier
 #pragma omp single
-      {
-        std::uint32_t longest = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-          longest = std::max(longest, start[i + 1]);
-          start[i + 1] += start[i];
-        }
-        max_row_ = longest;
-        grain_nbr_.resize(start[n]);
-        grain_owner_.resize(start[n]);
+    {
+      std::uint32_t longest = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        longest = std::max(longest, start[i + 1]);
+        start[i + 1] += start[i];
       }
-      if (first_row >= 0) {
-        const auto at = static_cast<std::ptrdiff_t>(start[static_cast<std::size_t>(first_row)]);
-        std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used), grain_nbr_.begin() + at);
-        std::copy(its_owners.begin(), its_owners.begin() + static_cast<std::ptrdiff_t>(used), grain_owner_.begin() + at);
-      }
-      mine.swap(scan_rows_[me]);
-      its_owners.swap(scan_owners_[me]);
+      max_row_ = longest;
+      grain_nbr_.resize(start[n]);
+      grain_owner_.resize(start[n]);
+    }
+    if (first_row >= 0) {
+      const auto at = static_cast<std::ptrdiff_t>(start[static_cast<std::size_t>(first_row)]);
+      std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used), grain_nbr_.begin() + at);
+      std::copy(its_owners.begin(), its_owners.begin() + static_cast<std::ptrdiff_t>(used), grain_owner_.begin() + at);
+    }
+    mine.swap(scan_rows_[me]);
+    its_owners.swap(scan_owners_[me]);
   });
   // The pairs that cross from one block into a later one (few: those near the blocks'
   // ends), seen from both partners.
@@ -903,12 +903,12 @@ void Engine<D>::forces() {
       const int t = omp_get_thread_num();
       DriftTally tally;
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)].grains : nullptr;
-      // Rows staged together: each chunk's loops start and end once (their set-up and the
-      // vector loop's tail), so long chunks pay off; on saw2d 32, 64 and 128 rows were each
-      // about 3% faster than half as many, 256 no faster (the staging buffers hold 4096).
+      // Rows staged together: kChunk, or fewer where their contacts might not fit. Each
+      // chunk's loops start and end once (their set-up and the vector loop's tail), so long
+      // chunks pay off: on saw2d 32, 64 and 128 rows were each about 3% faster than half as
+      // many, 256 no faster.
       constexpr std::uint32_t kChunk = 128;
       Staged& st = staged_[static_cast<std::size_t>(t)];
-      // Rows staged together: kChunk, or fewer where their contacts might not fit.
       const std::uint32_t chunk_rows = static_cast<std::uint32_t>(std::clamp<std::size_t>(
           Staged::kCap / (std::max<std::size_t>(1, max_row_) + static_cast<std::size_t>(base_cap_)), 1, kChunk));
       st.reserve();
