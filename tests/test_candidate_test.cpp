@@ -34,7 +34,7 @@ void expect_same_partners(bool periodic_x) {
   CandidateQuery<D> q;
   q.half_cf = 0.5 * 1.12;
   q.skin = 0.3;
-  for (int a = 0; a < D; ++a) q.period[a] = box.periodic(a) ? box.length(a) : 0.0;
+  q.box = &box;
   int kept_total = 0;
   for (int trial = 0; trial < 300; ++trial) {
     for (int a = 0; a < D; ++a) q.r[a] = uniform(box.lo[a], box.hi[a]);

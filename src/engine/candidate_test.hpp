@@ -15,6 +15,7 @@
 #define GRANSEG_CANDIDATES_AVX512 1
 #endif
 
+#include "geometry/container.hpp"
 #include "model/vec.hpp"
 
 namespace granseg {
@@ -32,14 +33,14 @@ struct SlotColumns {
   }
 };
 
-// Row i's grain and what the test needs of the box.
+// Row i's grain, the reach and the box (for the minimum image along periodic axes).
 template <int D>
 struct CandidateQuery {
   Vec<D> r;
   double d = 0;
   std::uint32_t i = 0;
   double half_cf = 0, skin = 0;  // reach = half_cf (d_i + d_j) + skin
-  double period[D] = {};         // > 0: the axis is periodic with this length
+  const Container<D>* box = nullptr;
 };
 
 // The room past the last written entry that candidates() may write into.
@@ -52,15 +53,9 @@ std::size_t candidates_scalar(const SlotColumns<D>& s, std::uint32_t k0, std::ui
                               const CandidateQuery<D>& q, std::uint32_t* out) {
   std::size_t count = 0;
   for (std::uint32_t k = k0; k < k1; ++k) {
-    double r2 = 0;
-    for (int a = 0; a < D; ++a) {
-      double x = q.r[a] - s.r[a][k];
-      if (q.period[a] > 0) {  // the minimum image, as Container::separation takes it
-        if (x > 0.5 * q.period[a]) x -= q.period[a];
-        else if (x < -0.5 * q.period[a]) x += q.period[a];
-      }
-      r2 += x * x;
-    }
+    Vec<D> rk;
+    for (int a = 0; a < D; ++a) rk[a] = s.r[a][k];
+    const double r2 = norm2(q.box->separation(q.r, rk));
     const double reach = q.half_cf * (q.d + s.d[k]) + q.skin;
     out[count] = s.index[k];
     count += static_cast<std::size_t>(s.index[k] > q.i) & static_cast<std::size_t>(r2 < reach * reach);
@@ -80,18 +75,19 @@ std::size_t candidates(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t 
   for (std::uint32_t k = k0; k < k1; k += 8) {
     const std::uint32_t left = k1 - k;
     const __mmask8 live = left >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << left) - 1u);
-    __m512d r2 = _mm512_setzero_pd();
+    __m512d r2;
     for (int a = 0; a < D; ++a) {
       __m512d x = _mm512_sub_pd(_mm512_set1_pd(q.r[a]), _mm512_maskz_loadu_pd(live, s.r[a].data() + k));
-      if (q.period[a] > 0) {
-        const __m512d L = _mm512_set1_pd(q.period[a]), half = _mm512_set1_pd(0.5 * q.period[a]);
+      if (q.box->periodic(a)) {  // the minimum image, as Container::separation takes it
+        const double length = q.box->length(a);
+        const __m512d L = _mm512_set1_pd(length), half = _mm512_set1_pd(0.5 * length);
         const __mmask8 above = _mm512_cmp_pd_mask(x, half, _CMP_GT_OQ);
         const __mmask8 below = static_cast<__mmask8>(_mm512_cmp_pd_mask(x, _mm512_sub_pd(_mm512_setzero_pd(), half),
                                                                         _CMP_LT_OQ) & ~above);
         x = _mm512_mask_sub_pd(x, above, x, L);
         x = _mm512_mask_add_pd(x, below, x, L);
       }
-      r2 = _mm512_add_pd(r2, _mm512_mul_pd(x, x));
+      r2 = a == 0 ? _mm512_mul_pd(x, x) : _mm512_add_pd(r2, _mm512_mul_pd(x, x));  // as norm2 sums
     }
     const __m512d reach = _mm512_add_pd(_mm512_mul_pd(half_cf, _mm512_add_pd(di, _mm512_maskz_loadu_pd(live, s.d.data() + k))), skin);
     const __mmask8 near = static_cast<__mmask8>(_mm512_cmp_pd_mask(r2, _mm512_mul_pd(reach, reach), _CMP_LT_OQ) & live);

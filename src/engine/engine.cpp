@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 #include <type_traits>
 
 #include "engine/team.hpp"
@@ -543,7 +542,8 @@ void Engine<D>::rebuild_grain_lists() {
   grain_grid_.bin(n, [&](std::size_t i) { return s.pos[i]; });
   grain_ref_ = s.pos;
   for (int a = 0; a < 3; ++a) drift_centre_[a] = drift_centre_prev_[a] = 0;
-  if (n > kOwnerMask) throw std::length_error(fmt::format("{} grains: the neighbour lists hold at most {}", n, kOwnerMask));
+  if (n > kOwnerMask)
+    throw InputError(fmt::format("{} grains: the neighbour lists take at most {} grains", n, kOwnerMask));
   const auto& box = p_.container;
   // Compressed rows: each thread scans its block of grains (schedule(static): one
   // contiguous block per thread) into its own buffer, then copies it to its place in
@@ -577,7 +577,7 @@ void Engine<D>::rebuild_grain_lists() {
     CandidateQuery<D> query;
     query.half_cf = cutoff_factor(p_.law) * 0.5;
     query.skin = p_.skin;
-    for (int a = 0; a < D; ++a) query.period[a] = box.periodic(a) ? box.hi[a] - box.lo[a] : 0.0;
+    query.box = &box;
     // The thread's buffers live on its own stack while they grow (no false sharing
     // of vector headers); their capacity is kept for the next build. mine holds the
     // rows, its_owners each slot's row (see grain_owner_).
