@@ -242,6 +242,16 @@ class Restart : public ::testing::Test {
     const int most = std::max(2, static_cast<int>(share * ref_ms_));
     return std::chrono::milliseconds(std::uniform_int_distribution<int>(0, most)(rng));
   }
+  // Waits until the run in `dir` has checkpointed a randomly chosen cycle between `first`
+  // and `last` (or has ended), then up to about one cycle more. The moment is picked
+  // from the run's own progress, not the clock: a 20-cycle run takes ~0.1 s, and a
+  // loaded machine slows the reference run as much as the run killed, so a share of its
+  // time let some runs end before their signal.
+  static void wait_for_cycle(std::mt19937& rng, const fs::path& dir, pid_t pid, int first, int last) {
+    const double target = std::uniform_int_distribution<int>(first, last)(rng);
+    while (alive(pid) && cycles_done(dir) < target) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    std::this_thread::sleep_for(random_wait(rng, 1.0 / 22));
+  }
   static TempDir* dir_;
   static double ref_ms_;
 };
@@ -270,8 +280,7 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
 
   // 1. SIGINT during the first run: it checkpoints and says "stopped".
   pid_t pid = spawn(run_args(d, 1), tmp("chunks.out"), tmp("chunks.err"));
-  ASSERT_TRUE(wait_for_file(ck, pid));
-  std::this_thread::sleep_for(random_wait(rng, 0.25));
+  wait_for_cycle(rng, d, pid, 1, 8);
   ::kill(pid, SIGINT);
   int code = wait_code(pid);
   // Not a success: once checkpointed the run ends by the signal it caught (as a shell
@@ -349,14 +358,12 @@ TEST_F(Restart, SigkillAtRandomMomentsThenResume) {
   SCOPED_TRACE("GRANSEG_TEST_SEED=" + std::to_string(seed));
   std::mt19937 rng(seed);
   const fs::path d = tmp("killed");
-  const fs::path ck = d / "checkpoint" / "state.bin";
   int kills = 0;
   bool saw_running = false;
   auto args = run_args(d, 1);
   for (int round = 0; round < 5; ++round) {
     const pid_t pid = spawn(args, tmp("killed.out"), tmp("killed.err"));
-    ASSERT_TRUE(wait_for_file(ck, pid));
-    std::this_thread::sleep_for(random_wait(rng, 0.1));
+    wait_for_cycle(rng, d, pid, 3 * round + 1, 3 * round + 3);
     // run.json tells the truth while the run goes.
     const std::string st = status_of(d);
     if (st == "running") saw_running = true;
@@ -391,13 +398,11 @@ TEST_F(Restart, SeparatorKilledAndResumedEndsBitIdentical) {
   const std::uint32_t seed = random_seed();
   SCOPED_TRACE("GRANSEG_TEST_SEED=" + std::to_string(seed));
   std::mt19937 rng(seed);
-  const fs::path ck = d / "checkpoint" / "state.bin";
   auto args = run_args(d, 1, sep);
   int kills = 0;
   for (int round = 0; round < 4; ++round) {
     const pid_t pid = spawn(args, tmp("sep.out"), tmp("sep.err"));
-    ASSERT_TRUE(wait_for_file(ck, pid));
-    std::this_thread::sleep_for(random_wait(rng, 0.1));
+    wait_for_cycle(rng, d, pid, 4 * round + 1, 4 * round + 4);
     if (::kill(pid, SIGKILL) == 0 && wait_code(pid) == 128 + SIGKILL) ++kills;
     args = resume_args(d, round % 2 + 1);
   }
