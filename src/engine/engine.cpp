@@ -190,6 +190,51 @@ inline void sort_row(std::uint32_t* first, std::uint32_t* last) {
 
 }  // namespace
 
+// Stages the in-range pairs of list slots [p, p_end) (see the force sweep) and returns
+// how many there are. A function of its own, not inlined into the sweep's body, where
+// the same two loops were slower than one (1.016; here 0.97).
+template <int D>
+template <bool Tr, class Sep>
+[[gnu::noinline]] std::uint32_t Engine<D>::stage_pairs(std::uint32_t p, std::uint32_t p_end,
+                                                       const std::uint32_t* g_owner, const std::uint32_t* g_nbr,
+                                                       const Vec<D>* pos, const Vec<D>* vel, const Spin<D>* spin,
+                                                       const double* diam, double cf, Sep sep, std::uint32_t* si,
+                                                       std::uint32_t* sj, double* sc) {
+  auto col = [sc](int c) __attribute__((always_inline)) { return sc + static_cast<std::size_t>(c) * Staged::kStride; };
+  std::uint32_t m = 0;
+  for (; p < p_end; ++p) {
+    const std::uint32_t o = g_owner[p];
+    const std::uint32_t i = o & kOwnerMask, j = g_nbr[p];
+    const Vec<D> d = sep(pos[i], pos[j]);
+    const double sigma = 0.5 * (diam[i] + diam[j]);
+    const double r2 = norm2(d);
+    // A crossing pair's force is in the pair buffer already (step 1).
+    const bool keep = (r2 < range_squared(cf, sigma)) & ((o & kCrossing) == 0);
+    si[m] = i;
+    sj[m] = j;
+    for (int a = 0; a < D; ++a) col(Staged::kD + a)[m] = d[a];
+    col(Staged::kR2)[m] = r2;
+    col(Staged::kSigma)[m] = sigma;
+    m += keep ? 1 : 0;
+  }
+  // The kept pairs' velocities and spins in a second loop, which carries no count from
+  // one pair to the next (in the first loop every store waits on it). On saw2d the two
+  // loops took 0.97 of the time of one for the whole step; in a test loop with half the
+  // slots kept, 0.85. GCC leaves this loop scalar (the stores might alias si and sj),
+  // which is as well: on these CPUs gathers were slower than scalar loads.
+  for (std::uint32_t k = 0; k < m; ++k) {
+    const std::uint32_t i = si[k], j = sj[k];
+    const Vec<D> v_ij = vel[i] - vel[j];
+    for (int a = 0; a < D; ++a) col(Staged::kV + a)[k] = v_ij[a];
+    if constexpr (Tr) {
+      const Spin<D> spin_half = (spin[i] * diam[i] + spin[j] * diam[j]) * 0.5;
+      if constexpr (D == 2) col(Staged::kSh)[k] = spin_half;
+      else for (int a = 0; a < 3; ++a) col(Staged::kSh + a)[k] = spin_half[a];
+    }
+  }
+  return m;
+}
+
 template <int D>
 Engine<D>::Engine(EngineParams<D> params, State<D> state, bool forces_valid)
     : p_(std::move(params)), state_(std::move(state)) {
@@ -1012,7 +1057,9 @@ void Engine<D>::forces() {
         // which no row has kicked or drifted yet (that comes after the chunk's sums).
         for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += chunk_rows) {
           const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + chunk_rows);
-          std::uint32_t m = 0;
+          std::uint32_t m = stage_pairs<Tr>(g_start[chunk_lo], g_start[chunk_hi], g_owner, g_nbr, pos, vel, spin,
+                                            diam, cf, sep, si, sj, sc);
+          const std::uint32_t pairs = m;
           auto stage = [&](std::uint32_t i, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
                            const Vec<D>& v_ij, const Spin<D>& spin_half, bool keep) __attribute__((always_inline)) {
             si[m] = i;
@@ -1029,20 +1076,6 @@ void Engine<D>::forces() {
             col(Staged::kSigma)[m] = sigma;
             m += keep ? 1 : 0;
           };
-          // The bounds read once: the stores into the staging buffers might alias them, as
-          // far as the compiler can tell, so a bound in the loop condition is reloaded each pass.
-          for (std::uint32_t p = g_start[chunk_lo], p_end = g_start[chunk_hi]; p < p_end; ++p) {
-            const std::uint32_t o = g_owner[p];
-            const std::uint32_t i = o & kOwnerMask, j = g_nbr[p];
-            const double di = diam[i];
-            const Vec<D> d = sep(pos[i], pos[j]);
-            const double sigma = 0.5 * (di + diam[j]);
-            const double r2 = norm2(d);
-            // A crossing pair's force is in the pair buffer already (step 1).
-            const bool keep = (r2 < range_squared(cf, sigma)) & ((o & kCrossing) == 0);
-            stage(i, j, d, r2, sigma, vel[i] - vel[j], (spin[i] * di + spin[j] * diam[j]) * 0.5, keep);
-          }
-          const std::uint32_t pairs = m;
           // The base contacts row by row: most rows have none, and what a grain's contacts
           // share (its profile point: a root for a torus) is worked out once.
           for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {

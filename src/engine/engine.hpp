@@ -201,6 +201,11 @@ class Engine {
     }
   };
   std::vector<Staged> staged_;
+  template <bool Tr, class Sep>
+  static std::uint32_t stage_pairs(std::uint32_t p, std::uint32_t p_end, const std::uint32_t* g_owner,
+                                   const std::uint32_t* g_nbr, const Vec<D>* pos, const Vec<D>* vel,
+                                   const Spin<D>* spin, const double* diam, double cf, Sep sep, std::uint32_t* si,
+                                   std::uint32_t* sj, double* sc);
   std::vector<DriftTally> drift_tally_;  // per thread
   std::vector<WorstContact> worst_;
   bool drifted_ = false;  // inside advance: the next step's kick and drift are done
