@@ -250,7 +250,7 @@ class Restart : public ::testing::Test {
   static void wait_for_cycle(std::mt19937& rng, const fs::path& dir, pid_t pid, int first, int last) {
     const double target = std::uniform_int_distribution<int>(first, last)(rng);
     while (alive(pid) && cycles_done(dir) < target) std::this_thread::sleep_for(std::chrono::microseconds(200));
-    std::this_thread::sleep_for(random_wait(rng, 1.0 / 22));
+    std::this_thread::sleep_for(random_wait(rng, 1.0 / 22));  // ref20: 2 settling + 20 cycles
   }
   static TempDir* dir_;
   static double ref_ms_;

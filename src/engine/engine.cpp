@@ -200,7 +200,7 @@ template <bool Tr, class Sep>
                                                        const Vec<D>* pos, const Vec<D>* vel, const Spin<D>* spin,
                                                        const double* diam, double cf, Sep sep, std::uint32_t* si,
                                                        std::uint32_t* sj, double* sc) {
-  auto col = [sc](int c) __attribute__((always_inline)) { return sc + static_cast<std::size_t>(c) * Staged::kStride; };
+  auto col = [sc](int c) __attribute__((always_inline)) { return Staged::column(sc, c); };
   std::uint32_t m = 0;
   for (; p < p_end; ++p) {
     const std::uint32_t o = g_owner[p];
@@ -220,16 +220,15 @@ template <bool Tr, class Sep>
   // The kept pairs' velocities and spins in a second loop, which carries no count from
   // one pair to the next (in the first loop every store waits on it). On saw2d the two
   // loops took 0.97 of the time of one for the whole step; in a test loop with half the
-  // slots kept, 0.85. GCC leaves this loop scalar (the stores might alias si and sj),
-  // which is as well: on these CPUs gathers were slower than scalar loads.
+  // slots kept, 0.85. GCC 12 leaves this loop scalar (-fopt-info-vec), which is as well:
+  // in a test program on these CPUs gathers took about twice the time of scalar loads.
   for (std::uint32_t k = 0; k < m; ++k) {
     const std::uint32_t i = si[k], j = sj[k];
     const Vec<D> v_ij = vel[i] - vel[j];
     for (int a = 0; a < D; ++a) col(Staged::kV + a)[k] = v_ij[a];
     if constexpr (Tr) {
       const Spin<D> spin_half = (spin[i] * diam[i] + spin[j] * diam[j]) * 0.5;
-      if constexpr (D == 2) col(Staged::kSh)[k] = spin_half;
-      else for (int a = 0; a < 3; ++a) col(Staged::kSh + a)[k] = spin_half[a];
+      Staged::put_spin(sc, Staged::kSh, k, spin_half);
     }
   }
   return m;
@@ -960,7 +959,7 @@ void Engine<D>::forces() {
       double* const sc = st.columns.data();
       std::uint32_t* const si = st.i.data();
       std::uint32_t* const sj = st.j.data();
-      auto col = [sc](int c) __attribute__((always_inline)) { return sc + static_cast<std::size_t>(c) * Staged::kStride; };
+      auto col = [sc](int c) __attribute__((always_inline)) { return Staged::column(sc, c); };
 
       // Each grain's force is summed in one order whatever the thread count: gravity
       // (and settling drag), its lower partners in ascending order, its own row (its
@@ -1068,10 +1067,7 @@ void Engine<D>::forces() {
               col(Staged::kD + a)[m] = d[a];
               col(Staged::kV + a)[m] = v_ij[a];
             }
-            if constexpr (Tr) {
-              if constexpr (D == 2) col(Staged::kSh)[m] = spin_half;
-              else for (int a = 0; a < 3; ++a) col(Staged::kSh + a)[m] = spin_half[a];
-            }
+            if constexpr (Tr) Staged::put_spin(sc, Staged::kSh, m, spin_half);
             col(Staged::kR2)[m] = r2;
             col(Staged::kSigma)[m] = sigma;
             m += keep ? 1 : 0;
@@ -1103,17 +1099,11 @@ void Engine<D>::forces() {
               v[a] = col(Staged::kV + a)[k];
             }
             Spin<D> spin_half{};
-            if constexpr (Tr) {
-              if constexpr (D == 2) spin_half = col(Staged::kSh)[k];
-              else for (int a = 0; a < 3; ++a) spin_half[a] = col(Staged::kSh + a)[k];
-            }
+            if constexpr (Tr) spin_half = Staged::spin_at(sc, Staged::kSh, k);
             const double sigma = col(Staged::kSigma)[k];
             const PairForce c = pair_force(d, col(Staged::kR2)[k], sigma, v, spin_half);
             for (int a = 0; a < D; ++a) col(Staged::kF + a)[k] = c.f[a];
-            if constexpr (Tr) {
-              if constexpr (D == 2) col(Staged::kT)[k] = c.t;
-              else for (int a = 0; a < 3; ++a) col(Staged::kT + a)[k] = c.t[a];
-            }
+            if constexpr (Tr) Staged::put_spin(sc, Staged::kT, k, c.t);
             col(Staged::kR)[k] = c.r;
             deeper |= static_cast<int>(sigma - c.r > overlap_so_far * sigma);
           }
@@ -1123,10 +1113,7 @@ void Engine<D>::forces() {
             return out;
           };
           auto torque_of = [&](std::uint32_t k) __attribute__((always_inline)) {
-            Spin<D> out{};
-            if constexpr (D == 2) out = col(Staged::kT)[k];
-            else for (int a = 0; a < 3; ++a) out[a] = col(Staged::kT + a)[k];
-            return out;
+            return Staged::spin_at(sc, Staged::kT, k);
           };
           for (std::uint32_t k = 0; k < pairs; ++k) {
             const std::uint32_t i = si[k], j = sj[k];

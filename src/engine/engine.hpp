@@ -193,6 +193,20 @@ class Engine {
     static constexpr int kR2 = 3 * D + 2 * kSpinParts, kR = kR2 + 1, kSigma = kR2 + 2, kColumns = kR2 + 3;
     std::vector<double> columns;
     std::vector<std::uint32_t> i, j;  // the contact's grains (j: the partner; 0 for the base)
+    // Column c of the buffer sc points to; a spin or torque fills kSpinParts columns from c.
+    [[gnu::always_inline]] static double* column(double* sc, int c) {
+      return sc + static_cast<std::size_t>(c) * kStride;
+    }
+    [[gnu::always_inline]] static void put_spin(double* sc, int c, std::size_t k, const Spin<D>& w) {
+      if constexpr (D == 2) column(sc, c)[k] = w;
+      else for (int a = 0; a < 3; ++a) column(sc, c + a)[k] = w[a];
+    }
+    [[gnu::always_inline]] static Spin<D> spin_at(double* sc, int c, std::size_t k) {
+      Spin<D> w{};
+      if constexpr (D == 2) w = column(sc, c)[k];
+      else for (int a = 0; a < 3; ++a) w[a] = column(sc, c + a)[k];
+      return w;
+    }
     void reserve() {
       if (!j.empty()) return;
       columns.resize(kColumns * kStride);
