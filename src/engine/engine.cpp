@@ -191,8 +191,8 @@ inline void sort_row(std::uint32_t* first, std::uint32_t* last) {
 }  // namespace
 
 // Stages the in-range pairs of list slots [p, p_end) (see the force sweep) and returns
-// how many there are. A function of its own, not inlined into the sweep's body, where
-// the same two loops were slower than one (1.016; here 0.97).
+// how many there are. A function of its own: inlined into the sweep's body, the same two
+// loops were slower than one (1.016 of the time on saw2d).
 template <int D>
 template <bool Tr, class Sep>
 [[gnu::noinline]] std::uint32_t Engine<D>::stage_pairs(std::uint32_t p, std::uint32_t p_end,
@@ -218,9 +218,10 @@ template <bool Tr, class Sep>
     m += keep ? 1 : 0;
   }
   // The kept pairs' velocities and spins in a second loop, which carries no count from
-  // one pair to the next (in the first loop every store waits on it). On saw2d the two
-  // loops took 0.97 of the time of one for the whole step; in a test loop with half the
-  // slots kept, 0.85. GCC 12 leaves this loop scalar (-fopt-info-vec), which is as well:
+  // one pair to the next (in the first loop every store waits on it). Against the one
+  // loop inlined, whole process, one thread: cyl3d 0.957 of the time, saw2d 0.994 (within
+  // the noise); in a test loop with half the slots kept, 0.85. GCC 12 leaves this loop
+  // scalar (-fopt-info-vec), which is as well:
   // in a test program on these CPUs gathers took about twice the time of scalar loads.
   for (std::uint32_t k = 0; k < m; ++k) {
     const std::uint32_t i = si[k], j = sj[k];
