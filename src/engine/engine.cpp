@@ -352,11 +352,34 @@ struct Engine<D>::Drift {
   const double* bslack;
   int* exit_of;
 
-  [[gnu::always_inline]] void operator()(std::uint32_t i, DriftTally& t, std::vector<std::uint32_t>& fast) const {
-    (*this)(i, vel[i], spin[i], force[i], torque[i], t, fast);
+  // Rows lo .. hi - 1, with the closing half kick of the step before first when Closing
+  // (the force sweep's: one pass over the grains fewer). 2D without openings takes the
+  // vector loop; otherwise grain by grain (in 3D GCC 12 keeps the scalar copy of the
+  // vector loop, which measured no faster).
+  template <bool Closing>
+  [[gnu::noinline]] void rows(std::uint32_t lo, std::uint32_t hi, DriftTally& t,
+                              std::vector<std::uint32_t>& fast) const {
+    if constexpr (D == 2) {
+      if (box->openings.empty()) {
+        for (std::uint32_t b = lo; b < hi; b += kRows) {
+          const std::uint32_t e = std::min(hi, b + kRows);
+          if (have_refs) rows_2d<Closing, true>(b, e, t, fast);
+          else rows_2d<Closing, false>(b, e, t, fast);
+        }
+        return;
+      }
+    }
+    for (std::uint32_t i = lo; i < hi; ++i) {
+      if constexpr (Closing) {
+        (*this)(i, vel[i] + force[i] * (h * inv_mass[i]), spin[i] + torque[i] * (h * inv_inertia[i]), force[i],
+                torque[i], t, fast);
+      } else {
+        (*this)(i, vel[i], spin[i], force[i], torque[i], t, fast);
+      }
+    }
   }
-  // The same from the grain's velocity v, spin w, force f and torque tq as the force
-  // sweep holds them in registers (no store and reload in between).
+
+  // One grain from its velocity v and spin w before the opening half kick.
   [[gnu::always_inline]] void operator()(std::uint32_t i, Vec<D> v, Spin<D> w, const Vec<D>& f, const Spin<D>& tq,
                                          DriftTally& t, std::vector<std::uint32_t>& fast) const {
     v += f * (h * inv_mass[i]);
@@ -386,6 +409,87 @@ struct Engine<D>::Drift {
     Vec<D> rb = r;
     rb[D - 1] -= zb_next;
     t.db = std::max(t.db, norm2(sep(rb, bref[i])) * bslack[i]);
+  }
+
+  // The same arithmetic as operator() for up to kRows 2D grains, written component by
+  // component with selects so that it vectorises (about half the time per grain in a
+  // test program). The rare cases are found afterwards: a bad grain from a flag, the fast
+  // grains from their stored distances (ascending, as the grain-by-grain form pushes them).
+  static constexpr std::uint32_t kRows = 128;
+  template <bool Closing, bool Refs>
+  [[gnu::always_inline]] void rows_2d(std::uint32_t lo, std::uint32_t hi, DriftTally& t,
+                                      std::vector<std::uint32_t>& fast) const {
+    const auto X = box->axis(0), Z = box->axis(1);
+    const double cx = centre[0], cz = centre[1];
+    const double hh = h, step = dt, top = ztop, floor = zfloor, zb = zb_next, fast2 = half_skin2;
+    Vec<D>* const p = pos;
+    Vec<D>* const u = vel;
+    double* const w = spin;
+    const Vec<D>* const f = force;
+    const double* const tq = torque;
+    const double* const im = inv_mass;
+    const double* const ii = inv_inertia;
+    const Vec<D>* const g = gref;
+    const Vec<D>* const b = bref;
+    const double* const slack = bslack;
+    double dc = t.dc, db = t.db, xlo = t.lo[0], zlo = t.lo[1], xhi = t.hi[0], zhi = t.hi[1];
+    int bad = 0, nfast = 0;
+    double mc_of[kRows];
+#pragma omp simd reduction(max : dc, db, xhi, zhi) reduction(min : xlo, zlo) reduction(| : bad) reduction(+ : nfast)
+    for (std::size_t i = lo; i < hi; ++i) {  // size_t: 2 * i must not wrap, or the loads become gathers
+      const double hm = hh * im[i], hI = hh * ii[i];
+      const double fx = f[i].c[0], fz = f[i].c[1], tw = tq[i];
+      double vx = u[i].c[0], vz = u[i].c[1], wi = w[i];
+      if constexpr (Closing) {
+        vx = vx + fx * hm;
+        vz = vz + fz * hm;
+        wi = wi + tw * hI;
+      }
+      vx += fx * hm;
+      vz += fz * hm;
+      wi += tw * hI;
+      double rx = p[i].c[0] + vx * step, rz = p[i].c[1] + vz * step;
+      X.enforce(rx, vx);
+      Z.enforce(rz, vz);
+      p[i].c[0] = rx;
+      p[i].c[1] = rz;
+      u[i].c[0] = vx;
+      u[i].c[1] = vz;
+      w[i] = wi;
+      bad |= !(rz < top && rz >= floor) || !std::isfinite(wi) ? 1 : 0;
+      if constexpr (Refs) {
+        const double mx = X.minimum_image(rx - g[i].c[0]), mz = Z.minimum_image(rz - g[i].c[1]);
+        const double ex = mx - cx, ez = mz - cz;
+        const double mc = ex * ex + ez * ez;
+        dc = std::max(dc, mc);
+        mc_of[i - lo] = mc;
+        nfast += mc > fast2 ? 1 : 0;
+        xlo = std::min(xlo, mx);
+        zlo = std::min(zlo, mz);
+        xhi = std::max(xhi, mx);
+        zhi = std::max(zhi, mz);
+        const double bx = X.minimum_image(rx - b[i].c[0]), bz = Z.minimum_image((rz - zb) - b[i].c[1]);
+        db = std::max(db, (bx * bx + bz * bz) * slack[i]);
+      }
+    }
+    t.dc = dc;
+    t.db = db;
+    t.lo[0] = xlo;
+    t.lo[1] = zlo;
+    t.hi[0] = xhi;
+    t.hi[1] = zhi;
+    if (bad) {
+      for (std::uint32_t i = lo; i < hi; ++i) {
+        const double z = p[i].c[1];
+        if (!(z < top && z >= floor) || !std::isfinite(w[i])) {
+          t.first_bad = std::min<std::int64_t>(t.first_bad, i);
+          break;
+        }
+      }
+    }
+    if (nfast)
+      for (std::uint32_t i = lo; i < hi; ++i)
+        if (mc_of[i - lo] > fast2) fast.push_back(i);
   }
 };
 
@@ -465,8 +569,15 @@ void Engine<D>::kick_and_drift() {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       DriftTally tally;
       std::vector<std::uint32_t>& fast = fast_per_thread_[t].grains;
+      // Whole blocks of rows per thread, in ascending order (each thread's share as the
+      // static schedule gives it).
+      constexpr std::int64_t kDriftRows = std::remove_cvref_t<decltype(drift)>::kRows;
+      const std::int64_t blocks = (n + kDriftRows - 1) / kDriftRows;
 #pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < n; ++i) drift(static_cast<std::uint32_t>(i), tally, fast);
+      for (std::int64_t k = 0; k < blocks; ++k) {
+        const auto lo = static_cast<std::uint32_t>(k * kDriftRows);
+        drift.template rows<false>(lo, static_cast<std::uint32_t>(std::min(n, (k + 1) * kDriftRows)), tally, fast);
+      }
       drift_tally_[t] = tally;
     });
   });
@@ -1149,16 +1260,12 @@ void Engine<D>::forces() {
           // Every pair of the chunk's grains is in: kick them (their higher partners, not
           // yet kicked, read their velocities no more), and inside advance start their next step.
           if constexpr (Kick) {
-            for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
-              const Vec<D> f = force[i];
-              const Spin<D> tq = torque[i];
-              const Vec<D> v = vel[i] + f * (h * inv_mass[i]);
-              const Spin<D> w = spin[i] + tq * (h * inv_inertia[i]);
-              if constexpr (Drifting) {
-                drift(i, v, w, f, tq, tally, *fast);
-              } else {
-                vel[i] = v;
-                spin[i] = w;
+            if constexpr (Drifting) {
+              drift.template rows<true>(chunk_lo, chunk_hi, tally, *fast);
+            } else {
+              for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
+                vel[i] += force[i] * (h * inv_mass[i]);
+                spin[i] += torque[i] * (h * inv_inertia[i]);
               }
             }
           }

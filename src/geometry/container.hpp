@@ -43,20 +43,34 @@ struct Container {
       const int k = exit_through(r);
       if (k >= 0) return k;
     }
-    for (int a = 0; a < D; ++a) {
-      if (kind[a] == Boundary::periodic) {
-        const double L = hi[a] - lo[a];
-        if (r[a] < lo[a]) r[a] += L;
-        else if (r[a] >= hi[a]) r[a] -= L;
-      } else if (kind[a] == Boundary::walls) {
-        if (r[a] < lo[a]) { r[a] = 2.0 * lo[a] - r[a]; v[a] = -v[a]; }
-        else if (r[a] > hi[a]) { r[a] = 2.0 * hi[a] - r[a]; v[a] = -v[a]; }
-      }
-    }
+    for (int a = 0; a < D; ++a) axis(a).enforce(r[a], v[a]);
     if constexpr (D == 3) {
       if (cylinder) reflect_radial(r, v);
     }
     return -1;
+  }
+
+  // One axis's boundary as plain numbers and selects, for loops over grains written
+  // component by component so that the compiler vectorises them; enforce uses it too.
+  struct Axis {
+    double lo, hi, L;
+    bool periodic, walls;
+    // A periodic wrap or a mirror reflection of one coordinate and its velocity.
+    [[gnu::always_inline]] void enforce(double& r, double& v) const {
+      const bool below = r < lo, past_wrap = r >= hi, past_wall = r > hi;
+      const double wrapped = below ? r + L : (past_wrap ? r - L : r);
+      const double mirrored = below ? 2.0 * lo - r : (past_wall ? 2.0 * hi - r : r);
+      v = walls && (below || past_wall) ? -v : v;
+      r = periodic ? wrapped : (walls ? mirrored : r);
+    }
+    // The minimum image of a separation along this axis (the same bits as separation).
+    [[gnu::always_inline]] double minimum_image(double d) const {
+      const double shifted = d > 0.5 * L ? d - L : (d < -0.5 * L ? d + L : d);
+      return periodic ? shifted : d;
+    }
+  };
+  Axis axis(int a) const {
+    return Axis{lo[a], hi[a], hi[a] - lo[a], kind[a] == Boundary::periodic, kind[a] == Boundary::walls};
   }
 
   int exit_through(const Vec<D>& r) const {
