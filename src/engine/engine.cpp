@@ -1059,14 +1059,19 @@ void Engine<D>::forces() {
       const int t = omp_get_thread_num();
       DriftTally tally;
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)].grains : nullptr;
-      // Rows staged together: kChunk, or fewer where their contacts might not fit. Each
-      // chunk's loops start and end once (their set-up and the vector loop's tail), so long
-      // chunks pay off: on saw2d 32, 64 and 128 rows were each about 3% faster than half as
-      // many, 256 no faster.
+      // Rows staged together: kChunk, or fewer where their list entries (pairs and base
+      // partners: at most that many contacts are staged) would not fit. Each chunk's loops
+      // start and end once (their set-up and the vector loop's tail), so long chunks pay
+      // off: on saw2d 32, 64 and 128 rows were each about 3% faster than half as many, 256
+      // no faster. A multiple of 8 rows leaves the drift's vector loop no scalar tail.
       constexpr std::uint32_t kChunk = 128;
       Staged& st = staged_[static_cast<std::size_t>(t)];
-      const std::uint32_t chunk_rows = static_cast<std::uint32_t>(std::clamp<std::size_t>(
-          Staged::kCap / (std::max<std::size_t>(1, max_row_) + static_cast<std::size_t>(base_cap_)), 1, kChunk));
+      auto chunk_end = [&](std::uint32_t lo, std::uint32_t block_hi) {
+        std::uint32_t hi = std::min(block_hi, lo + kChunk);
+        while (hi > lo + 1 && (g_start[hi] - g_start[lo]) + (b_start[hi] - b_start[lo]) > Staged::kCap)
+          hi = lo + (hi - lo) / 2;
+        return hi;
+      };
       st.reserve();
       double* const sc = st.columns.data();
       std::uint32_t* const si = st.i.data();
@@ -1166,8 +1171,8 @@ void Engine<D>::forces() {
         // own pairs, its crossing pairs and its base contacts in that order, as a row by
         // row sweep does. Staging reads only the chunk's rows and their higher partners,
         // which no row has kicked or drifted yet (that comes after the chunk's sums).
-        for (std::uint32_t chunk_lo = block_lo; chunk_lo < block_hi; chunk_lo += chunk_rows) {
-          const std::uint32_t chunk_hi = std::min(block_hi, chunk_lo + chunk_rows);
+        for (std::uint32_t chunk_lo = block_lo, chunk_hi; chunk_lo < block_hi; chunk_lo = chunk_hi) {
+          chunk_hi = chunk_end(chunk_lo, block_hi);
           std::uint32_t m = stage_pairs<Tr>(g_start[chunk_lo], g_start[chunk_hi], g_owner, g_nbr, pos, vel, spin,
                                             diam, cf, sep, si, sj, sc);
           const std::uint32_t pairs = m;
