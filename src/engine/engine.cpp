@@ -1176,33 +1176,36 @@ void Engine<D>::forces() {
           std::uint32_t m = stage_pairs<Tr>(g_start[chunk_lo], g_start[chunk_hi], g_owner, g_nbr, pos, vel, spin,
                                             diam, cf, sep, si, sj, sc);
           const std::uint32_t pairs = m;
-          auto stage = [&](std::uint32_t i, std::uint32_t j, const Vec<D>& d, double r2, double sigma,
-                           const Vec<D>& v_ij, const Spin<D>& spin_half, bool keep) __attribute__((always_inline)) {
-            si[m] = i;
-            sj[m] = j;
-            for (int a = 0; a < D; ++a) {
-              col(Staged::kD + a)[m] = d[a];
-              col(Staged::kV + a)[m] = v_ij[a];
-            }
-            if constexpr (Tr) Staged::put_spin(sc, Staged::kSh, m, spin_half);
-            col(Staged::kR2)[m] = r2;
-            col(Staged::kSigma)[m] = sigma;
-            m += keep ? 1 : 0;
-          };
           // The base contacts row by row: most rows have none, and what a grain's contacts
-          // share (its profile point: a root for a torus) is worked out once.
+          // share (its profile point: a root for a torus) is worked out once. Each candidate
+          // writes its separation and r^2 and is kept by the range test; then what the row's
+          // kept contacts share (the grain, v_i - v_b, the spins' half sum, sigma) is written
+          // eight entries at a time, one vector store a column (the columns have room past
+          // kCap; the next row writes over the rest). Writing it per candidate instead took
+          // 2.4 times as many stores (41% of the candidates are kept on saw2d).
           for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
             const std::uint32_t kb_lo = b_start[i], kb_hi = b_start[i + 1];
             if (kb_hi == kb_lo) continue;
             const Vec<D> ri = pos[i];
             const Vec<2> qi = map.profile(ri, zb);
             const BasePartner<D> bp = base_partner(vel[i], spin[i], diam[i], base_d, vb);
+            const double range2 = range_squared(cf, bp.sigma);
+            const std::uint32_t row_m = m;
             for (std::uint32_t kb = kb_lo; kb < kb_hi; ++kb) {
               const std::uint32_t bk = b_nbr[kb];
               double r2;
               const Vec<D> d = base_separation(map, ri, qi, base_s[bk], base_z[bk], r2);
-              stage(i, 0, d, r2, bp.sigma, bp.v_ij, bp.spin_half, r2 < range_squared(cf, bp.sigma));
+              for (int a = 0; a < D; ++a) col(Staged::kD + a)[m] = d[a];
+              col(Staged::kR2)[m] = r2;
+              m += r2 < range2 ? 1 : 0;
             }
+            for (std::uint32_t k = row_m; k < m; k += Staged::kRowFill)
+              for (std::uint32_t l = k; l < k + Staged::kRowFill; ++l) {
+                si[l] = i;
+                for (int a = 0; a < D; ++a) col(Staged::kV + a)[l] = bp.v_ij[a];
+                if constexpr (Tr) Staged::put_spin(sc, Staged::kSh, l, bp.spin_half);
+                col(Staged::kSigma)[l] = bp.sigma;
+              }
           }
           // Whether a contact may overlap more than the largest so far (found without a
           // branch per contact; which one, and by how much, is looked up only then).
@@ -1259,7 +1262,7 @@ void Engine<D>::forces() {
             for (std::uint32_t k = 0; k < m; ++k) {
               const double before = overlap;
               note_overlap(col(Staged::kR)[k], col(Staged::kSigma)[k], overlap);
-              if (overlap != before) worst = {overlap, si[k], sj[k], k >= pairs};
+              if (overlap != before) worst = {overlap, si[k], k < pairs ? sj[k] : 0, k >= pairs};
             }
           }
           // Every pair of the chunk's grains is in: kick them (their higher partners, not

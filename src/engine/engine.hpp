@@ -192,7 +192,9 @@ class Engine {
     static constexpr int kSh = 3 * D, kT = 3 * D + kSpinParts;  // spins' half sum, torque per diameter
     static constexpr int kR2 = 3 * D + 2 * kSpinParts, kR = kR2 + 1, kSigma = kR2 + 2, kColumns = kR2 + 3;
     std::vector<double> columns;
-    std::vector<std::uint32_t> i, j;  // the contact's grains (j: the partner; 0 for the base)
+    // Entries a row's base contacts fill at a time (past kCap too: kStride leaves room).
+    static constexpr std::uint32_t kRowFill = 8;
+    std::vector<std::uint32_t> i, j;  // the contact's grains (j: the partner; not set for the base)
     // Column c of the buffer sc points to; a spin or torque fills kSpinParts columns from c.
     [[gnu::always_inline]] static double* column(double* sc, int c) {
       return sc + static_cast<std::size_t>(c) * kStride;
@@ -210,7 +212,7 @@ class Engine {
     void reserve() {
       if (!j.empty()) return;
       columns.resize(kColumns * kStride);
-      i.resize(kCap);
+      i.resize(kStride);
       j.resize(kCap);
     }
   };
