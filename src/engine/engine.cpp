@@ -966,7 +966,11 @@ void Engine<D>::rebuild_base_lists() {
   // Compressed: the rows of consecutive grains next to each other (the force sweep reads
   // them in order; rows at a fixed stride, mostly empty, cost a cache miss each in a
   // large bed: 13% of a 10^5-grain sweep's samples sat on that load).
-  for (std::size_t i = 0; i < n; ++i) base_start_[i + 1] += base_start_[i];
+  base_rows_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (base_start_[i + 1] > 0) base_rows_.push_back(static_cast<std::uint32_t>(i));
+    base_start_[i + 1] += base_start_[i];
+  }
   base_nbr_.resize(base_start_[n]);
   const auto cap = static_cast<std::size_t>(base_cap_);
   const std::int64_t nn = static_cast<std::int64_t>(n);
@@ -1050,6 +1054,8 @@ void Engine<D>::forces() {
       Vec<D>* const pf = pair_force_.data();
       Spin<D>* const pt = pair_torque_.data();
       const std::uint32_t* const b_start = base_start_.data();
+      const std::uint32_t* const base_rows_begin = base_rows_.data();
+      const std::uint32_t* const base_rows_end = base_rows_begin + base_rows_.size();
       const std::uint32_t* const b_nbr = base_nbr_.data();
       const double* const base_s = base.s.data();
       const double* const base_z = base.z.data();
@@ -1146,6 +1152,8 @@ void Engine<D>::forces() {
       const auto sweep_t0 = Clock::now();  // this thread's own work from here on
       for (int b = t; b < blocks; b += nthreads) {
         const std::uint32_t block_lo = block_start[b], block_hi = block_start[b + 1];
+        // The block's first grain with base partners (the chunks take them in order).
+        const std::uint32_t* next_base_row = std::lower_bound(base_rows_begin, base_rows_end, block_lo);
         // 2. Each grain's sum starts with gravity and the pairs from earlier blocks (its
         // first lower partners: they ascend).
         for (std::uint32_t i = block_lo; i < block_hi; ++i) {
@@ -1176,16 +1184,17 @@ void Engine<D>::forces() {
           std::uint32_t m = stage_pairs<Tr>(g_start[chunk_lo], g_start[chunk_hi], g_owner, g_nbr, pos, vel, spin,
                                             diam, cf, sep, si, sj, sc);
           const std::uint32_t pairs = m;
-          // The base contacts row by row: most rows have none, and what a grain's contacts
-          // share (its profile point: a root for a torus) is worked out once. Each candidate
+          // The base contacts row by row, from the list of rows that have some (most have
+          // none: a test per row mispredicted), and what a grain's contacts share (its
+          // profile point: a root for a torus) is worked out once. Each candidate
           // writes its separation and r^2 and is kept by the range test; then what the row's
           // kept contacts share (the grain, v_i - v_b, the spins' half sum, sigma) is written
           // eight entries at a time, one vector store a column (the columns have room past
           // kCap; the next row writes over the rest). Writing it per candidate instead took
           // 2.4 times as many stores (41% of the candidates are kept on saw2d).
-          for (std::uint32_t i = chunk_lo; i < chunk_hi; ++i) {
+          for (; next_base_row < base_rows_end && *next_base_row < chunk_hi; ++next_base_row) {
+            const std::uint32_t i = *next_base_row;
             const std::uint32_t kb_lo = b_start[i], kb_hi = b_start[i + 1];
-            if (kb_hi == kb_lo) continue;
             const Vec<D> ri = pos[i];
             const Vec<2> qi = map.profile(ri, zb);
             const BasePartner<D> bp = base_partner(vel[i], spin[i], diam[i], base_d, vb);

@@ -228,6 +228,7 @@ class Engine {
   // Base partners, compressed like the grain rows: grain i's are base_nbr_[base_start_[i]
   // .. base_start_[i + 1] - 1] (built at a fixed width in base_scratch_ first).
   std::vector<std::uint32_t> base_start_, base_nbr_, base_scratch_;
+  std::vector<std::uint32_t> base_rows_;  // the grains with base partners, ascending
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
   double grain_drift_ = 0;     // bound on how much closer any pair has come since the build
