@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -812,6 +813,52 @@ TEST(PhysicsPaths, AdvanceEqualsSteppingOneByOne) {
   expect_advance_equals_steps<3>(cyl, 700, "3D cylinder");
 }
 
+// In 2D the kick and drift run as one vector loop (walls and wraps as selects); with an
+// opening in the container they run grain by grain through Container::enforce. An
+// opening no grain can reach (a floor outlet left of the box) changes nothing else, so
+// both must give the same bits, through wall reflections and periodic wraps.
+void expect_vector_drift_equals_grain_by_grain(const Config& c, bool periodic, const char* what) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  EngineParams<2> p = make_engine_params<2>(c);
+  EngineParams<2> q = p;
+  q.container.openings.push_back({2, q.container.lo[0] - 10.0, q.container.lo[0] - 5.0});
+  Engine<2> vector(p, make_initial_state<2>(c, p));
+  Engine<2> by_grain(q, make_initial_state<2>(c, q));
+  const double L = p.container.length(0);
+  int wraps = 0, mirrored = 0;
+  std::vector<double> x_before(vector.state().size());
+  for (int stretch = 0; stretch < 60; ++stretch) {
+    const auto& s = vector.state();
+    for (std::size_t i = 0; i < s.size(); ++i) x_before[s.id[i]] = s.pos[i][0];
+    vector.advance(20);
+    by_grain.advance(20);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double x = s.pos[i][0];
+      if (std::abs(x - x_before[s.id[i]]) > 0.5 * L) ++wraps;
+      // A centre this close to a wall has crossed it or nearly (grains move ~0.01 a step).
+      if (x - p.container.lo[0] < 0.05 || p.container.hi[0] - x < 0.05) ++mirrored;
+    }
+  }
+  omp_set_num_threads(saved);
+  if (periodic) EXPECT_GT(wraps, 0) << what << ": no grain wrapped, the test shows nothing";
+  else EXPECT_GT(mirrored, 0) << what << ": no grain reached a wall, the test shows nothing";
+  const auto& a = vector.state();
+  const auto& b = by_grain.state();
+  EXPECT_TRUE(same_array_bits(a.id, b.id)) << what;
+  EXPECT_TRUE(same_array_bits(a.pos, b.pos)) << what;
+  EXPECT_TRUE(same_array_bits(a.vel, b.vel)) << what;
+  EXPECT_TRUE(same_array_bits(a.spin, b.spin)) << what;
+  EXPECT_TRUE(same_array_bits(a.force, b.force)) << what;
+}
+
+TEST(PhysicsPaths, VectorDriftEqualsGrainByGrain) {
+  expect_vector_drift_equals_grain_by_grain(small_config(2), false, "2D walls");
+  Config periodic = small_config(2);
+  periodic.system.sides = Sides::periodic;
+  expect_vector_drift_equals_grain_by_grain(periodic, true, "2D periodic");
+}
+
 // ---------------------------------------------------------------------------
 // Thread-count independence: each grain's force is summed by one thread in a fixed
 // order and the random numbers are counter-based, so 1, 2 and 4 threads give bitwise
@@ -1005,6 +1052,38 @@ TEST(PhysicsTorus, TwoRingsAddAsVectors) {
     EXPECT_NEAR(f0[a], c.force[a], 1e-12);
     EXPECT_NEAR(t0[a], c.torque_per_diameter[a], 1e-12);
   }
+}
+
+// The side boundaries, one coordinate at a time (MODEL.md): a wall mirrors a centre
+// that crossed it and reverses that velocity component; a periodic axis wraps by its
+// length; an open axis leaves both alone; the minimum image picks the nearer copy.
+TEST(PhysicsWalls, AxisMirrorsWrapsAndTakesTheMinimumImage) {
+  Container<2> box;
+  box.lo[0] = -2.0;
+  box.hi[0] = 6.0;
+  box.kind[0] = Boundary::walls;
+  box.lo[1] = 0.0;
+  box.hi[1] = 50.0;
+  box.kind[1] = Boundary::open;
+  auto enforced = [&](double x, double z, double vx, double vz) {
+    Vec2 r{{x, z}}, v{{vx, vz}};
+    EXPECT_EQ(box.enforce(r, v), -1);
+    return std::array<double, 4>{r[0], r[1], v[0], v[1]};
+  };
+  EXPECT_EQ(enforced(-2.25, 3.0, -1.5, 0.5), (std::array<double, 4>{-1.75, 3.0, 1.5, 0.5}));
+  EXPECT_EQ(enforced(6.5, 3.0, 2.0, 0.5), (std::array<double, 4>{5.5, 3.0, -2.0, 0.5}));
+  EXPECT_EQ(enforced(6.0, 3.0, 2.0, 0.5), (std::array<double, 4>{6.0, 3.0, 2.0, 0.5}));  // on the wall: inside
+  EXPECT_EQ(enforced(1.0, -0.5, 2.0, -0.5), (std::array<double, 4>{1.0, -0.5, 2.0, -0.5}));  // z is open
+  box.kind[0] = Boundary::periodic;
+  EXPECT_EQ(enforced(-2.25, 3.0, -1.5, 0.5), (std::array<double, 4>{5.75, 3.0, -1.5, 0.5}));
+  EXPECT_EQ(enforced(6.0, 3.0, 2.0, 0.5), (std::array<double, 4>{-2.0, 3.0, 2.0, 0.5}));  // hi wraps to lo
+  EXPECT_EQ(enforced(5.5, 3.0, 2.0, 0.5), (std::array<double, 4>{5.5, 3.0, 2.0, 0.5}));
+  const auto x = box.axis(0), z = box.axis(1);
+  EXPECT_EQ(x.minimum_image(5.0), -3.0);
+  EXPECT_EQ(x.minimum_image(-5.0), 3.0);
+  EXPECT_EQ(x.minimum_image(3.5), 3.5);
+  EXPECT_EQ(z.minimum_image(40.0), 40.0);
+  EXPECT_EQ(box.separation(Vec2{{5.0, 1.0}}, Vec2{{0.0, 0.0}})[0], x.minimum_image(5.0));
 }
 
 // ---------------------------------------------------------------------------
