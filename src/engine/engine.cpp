@@ -1125,9 +1125,13 @@ void Engine<D>::forces() {
         note_overlap(r, sigma, overlap);
         if (overlap != before) worst = {overlap, i, j, false};
       };
-      // 1. The pairs that cross into a later block.
+      // 1. The pairs that cross into a later block: few, in rows near the blocks' ends, none
+      // on one thread, so blocks and rows without any are skipped by their counts (reading
+      // every row's grain first took 4.5% of a one-thread saw2d step).
       for (int b = t; b < blocks; b += nthreads) {
+        if (x_index[block_start[b]] == x_index[block_start[b + 1]]) continue;
         for (std::uint32_t i = block_start[b]; i < block_start[b + 1]; ++i) {
+          if (x_index[i] == x_index[i + 1]) continue;
           const Vec<D> ri = pos[i];
           const Vec<D> vi = vel[i];
           const double di = diam[i];
