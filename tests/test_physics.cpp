@@ -778,6 +778,17 @@ bool same_array_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
+// Two states with the same bits in every per-grain array the step writes.
+template <int D>
+void expect_same_state_bits(const State<D>& a, const State<D>& b, const char* what) {
+  EXPECT_TRUE(same_array_bits(a.id, b.id)) << what;
+  EXPECT_TRUE(same_array_bits(a.pos, b.pos)) << what;
+  EXPECT_TRUE(same_array_bits(a.vel, b.vel)) << what;
+  EXPECT_TRUE(same_array_bits(a.spin, b.spin)) << what;
+  EXPECT_TRUE(same_array_bits(a.force, b.force)) << what;
+  EXPECT_TRUE(same_array_bits(a.torque, b.torque)) << what;
+}
+
 template <int D>
 void expect_advance_equals_steps(const Config& c, std::int64_t steps, const char* what) {
   const int saved = omp_get_max_threads();
@@ -793,12 +804,7 @@ void expect_advance_equals_steps(const Config& c, std::int64_t steps, const char
   const auto& b = single.state();
   EXPECT_EQ(a.step, b.step) << what;
   EXPECT_GT(fused.timings().grain_rebuilds, 2) << what;
-  EXPECT_TRUE(same_array_bits(a.id, b.id)) << what;
-  EXPECT_TRUE(same_array_bits(a.pos, b.pos)) << what;
-  EXPECT_TRUE(same_array_bits(a.vel, b.vel)) << what;
-  EXPECT_TRUE(same_array_bits(a.spin, b.spin)) << what;
-  EXPECT_TRUE(same_array_bits(a.force, b.force)) << what;
-  EXPECT_TRUE(same_array_bits(a.torque, b.torque)) << what;
+  expect_same_state_bits(a, b, what);
 }
 
 TEST(PhysicsPaths, AdvanceEqualsSteppingOneByOne) {
@@ -843,13 +849,7 @@ void expect_vector_drift_equals_grain_by_grain(const Config& c, bool periodic, c
   omp_set_num_threads(saved);
   if (periodic) EXPECT_GT(wraps, 0) << what << ": no grain wrapped, the test shows nothing";
   else EXPECT_GT(mirrored, 0) << what << ": no grain reached a wall, the test shows nothing";
-  const auto& a = vector.state();
-  const auto& b = by_grain.state();
-  EXPECT_TRUE(same_array_bits(a.id, b.id)) << what;
-  EXPECT_TRUE(same_array_bits(a.pos, b.pos)) << what;
-  EXPECT_TRUE(same_array_bits(a.vel, b.vel)) << what;
-  EXPECT_TRUE(same_array_bits(a.spin, b.spin)) << what;
-  EXPECT_TRUE(same_array_bits(a.force, b.force)) << what;
+  expect_same_state_bits(vector.state(), by_grain.state(), what);
 }
 
 TEST(PhysicsPaths, VectorDriftEqualsGrainByGrain) {
