@@ -354,8 +354,8 @@ struct Engine<D>::Drift {
 
   // Rows lo .. hi - 1, with the closing half kick of the step before first when Closing
   // (the force sweep's: one pass over the grains fewer). 2D without openings takes the
-  // vector loop; otherwise grain by grain (in 3D GCC 12 keeps the scalar copy of the
-  // vector loop, which measured no faster).
+  // vector loop; otherwise grain by grain (a 3D form in a test program: GCC 12 vectorised
+  // it but ran its scalar copy, no faster than grain by grain).
   template <bool Closing>
   [[gnu::noinline]] void rows(std::uint32_t lo, std::uint32_t hi, DriftTally& t,
                               std::vector<std::uint32_t>& fast) const {
