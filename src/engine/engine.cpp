@@ -1189,13 +1189,14 @@ void Engine<D>::forces() {
                                             diam, cf, sep, si, sj, sc);
           const std::uint32_t pairs = m;
           // The base contacts row by row, from the list of rows that have some (most have
-          // none: a test per row mispredicted), and what a grain's contacts share (its
-          // profile point: a root for a torus) is worked out once. Each candidate
-          // writes its separation and r^2 and is kept by the range test; then what the row's
-          // kept contacts share (the grain, v_i - v_b, the spins' half sum, sigma) is written
-          // eight entries at a time, one vector store a column (the columns have room past
-          // kCap; the next row writes over the rest). Writing it per candidate instead took
-          // 2.4 times as many stores (41% of the candidates are kept on saw2d).
+          // none: a test of every row held 2.3% of a one-thread saw2d step's samples), and
+          // what a grain's contacts share (its profile point: a root for a torus) is worked
+          // out once. Each candidate writes its separation and r^2 and is kept by the range
+          // test; then what the row's kept contacts share (the grain, v_i - v_b, the spins'
+          // half sum, sigma) is written eight entries at a time, one vector store a column
+          // (the columns have room past kCap; the next row writes over the rest). On saw2d
+          // (per step 2556 candidates, 1052 kept, 296 rows) that is 3 stores a candidate and
+          // 5 a row, against 9 a candidate written whole: about 2.5 times fewer.
           for (; next_base_row < base_rows_end && *next_base_row < chunk_hi; ++next_base_row) {
             const std::uint32_t i = *next_base_row;
             const std::uint32_t kb_lo = b_start[i], kb_hi = b_start[i + 1];

@@ -51,7 +51,8 @@ struct Container {
   }
 
   // One axis's boundary as plain numbers and selects, for loops over grains written
-  // component by component so that the compiler vectorises them; enforce uses it too.
+  // component by component so that the compiler vectorises them; enforce and separation
+  // use it too.
   struct Axis {
     double lo, hi, L;
     bool periodic, walls;
@@ -63,10 +64,12 @@ struct Container {
       v = walls && (below || past_wall) ? -v : v;
       r = periodic ? wrapped : (walls ? mirrored : r);
     }
-    // The minimum image of a separation along this axis (the same bits as separation).
+    // The minimum image of a separation along this axis (separation uses it).
     [[gnu::always_inline]] double minimum_image(double d) const {
-      const double shifted = d > 0.5 * L ? d - L : (d < -0.5 * L ? d + L : d);
-      return periodic ? shifted : d;
+      if (!periodic) return d;
+      if (d > 0.5 * L) return d - L;
+      if (d < -0.5 * L) return d + L;
+      return d;
     }
   };
   Axis axis(int a) const {
@@ -89,12 +92,7 @@ struct Container {
   // one shift by the period is enough).
   [[gnu::always_inline]] Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
     Vec<D> d = a - b;
-    for (int k = 0; k < D; ++k)
-      if (kind[k] == Boundary::periodic) {
-        const double L = hi[k] - lo[k];
-        if (d[k] > 0.5 * L) d[k] -= L;
-        else if (d[k] < -0.5 * L) d[k] += L;
-      }
+    for (int k = 0; k < D; ++k) d[k] = axis(k).minimum_image(d[k]);
     return d;
   }
 
