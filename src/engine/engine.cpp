@@ -640,11 +640,8 @@ template <int D>
 void Engine<D>::spatial_sort() {
   auto& s = state_;
   grain_grid_.bin(s.size(), [&](std::size_t i) { return s.pos[i]; });
-  std::vector<std::uint32_t> order;
-  order.reserve(s.size());
-  for (std::uint32_t c = 0; c < grain_grid_.cells(); ++c)
-    order.insert(order.end(), grain_grid_.begin(c), grain_grid_.end(c));
-  s.permute(order);
+  const std::uint32_t* const binned = grain_grid_.items();  // cell by cell
+  s.permute(std::vector<std::uint32_t>(binned, binned + s.size()));
   lists_valid_ = false;
 }
 
@@ -678,12 +675,13 @@ bool Engine<D>::lists_still_complete() const {
     };
     for (std::size_t f = 0; f < fast_.size() && complete; ++f) {
       const std::uint32_t i = fast_[f];
-      const std::uint32_t c = grain_grid_.cell_of(s.pos[i] - fast_centre_);
-      for (auto* run = grid.runs_begin(c); run != grid.runs_end(c) && complete; ++run)
-        for (std::uint32_t k = grid.slot_begin(*run); k < grid.slot_end(*run); ++k) {
+      for (const auto& run : grid.runs_around(s.pos[i] - fast_centre_)) {
+        if (!complete) break;
+        for (std::uint32_t k = grid.slot_begin(run); k < grid.slot_end(run); ++k) {
           const std::uint32_t j = items[k];
           if (j != i && in_range(i, j) && !listed(i, j)) { complete = false; break; }
         }
+      }
       for (std::size_t g = f + 1; g < fast_.size() && complete; ++g)
         if (in_range(i, fast_[g]) && !listed(i, fast_[g])) complete = false;
     }
@@ -761,11 +759,10 @@ void Engine<D>::rebuild_grain_lists() {
       query.r = pos[i];
       query.d = diam[i];
       query.i = i;
-      const std::uint32_t c = grid.cell_of_item(i);
+      const auto runs = grid.runs_of(i);  // the cell it was binned in, and its neighbours
       // Room for every candidate (the test writes each and keeps it or not).
       std::size_t candidates_here = 0;
-      for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run)
-        candidates_here += grid.slot_end(*run) - grid.slot_begin(*run);
+      for (const auto& run : runs) candidates_here += grid.slot_end(run) - grid.slot_begin(run);
       const std::size_t need = row + candidates_here + kCandidateSlack;
       if (need > mine.size()) {
         mine.resize(std::max(2 * mine.size(), need));
@@ -776,9 +773,9 @@ void Engine<D>::rebuild_grain_lists() {
       // The spatial sort numbers the grains cell by cell, so most runs hold only
       // lower partners (skipped whole) or only higher ones; in the others the lower
       // ones are tested too and fail on j > i.
-      for (auto* run = grid.runs_begin(c); run != grid.runs_end(c); ++run) {
-        if (grid.top_of(*run) <= i) continue;
-        count += candidates(slots_, grid.slot_begin(*run), grid.slot_end(*run), query, out + count);
+      for (const auto& run : runs) {
+        if (grid.top_of(run) <= i) continue;
+        count += candidates(slots_, grid.slot_begin(run), grid.slot_end(run), query, out + count);
       }
       // Sorted by partner: the force sum then has one order whichever list it came
       // from (after a restart the lists are rebuilt from scratch).
@@ -919,6 +916,7 @@ void Engine<D>::rebuild_base_lists() {
       std::vector<std::uint32_t> found;  // a row's candidates
       const double* const base_s = p_.base.s.data();
       const double* const base_z = p_.base.z.data();
+      const auto bgrid = base_grid_.view();
       for (std::int64_t ii = lo; ii < hi; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
@@ -927,15 +925,14 @@ void Engine<D>::rebuild_base_lists() {
         base_inv_slack2_[i] = 1.0 / (slack * slack);
         std::uint32_t count = 0;
         if (q[1] < top + reach) {
-          const std::uint32_t c = base_grid_.cell_of(q);
+          const auto runs = bgrid.runs_around(q);
           std::size_t candidates_here = 0;
-          for (auto* cn = base_grid_.neighbours_begin(c); cn != base_grid_.neighbours_end(c); ++cn)
-            candidates_here += static_cast<std::size_t>(base_grid_.end(*cn) - base_grid_.begin(*cn));
+          for (const auto& run : runs) candidates_here += bgrid.slot_end(run) - bgrid.slot_begin(run);
           if (found.size() < candidates_here) found.resize(2 * candidates_here);
           // Each candidate written, kept or not without a branch (as in the grain lists).
-          for (auto* cn = base_grid_.neighbours_begin(c); cn != base_grid_.neighbours_end(c); ++cn) {
-            for (auto* pk = base_grid_.begin(*cn); pk != base_grid_.end(*cn); ++pk) {
-              const std::uint32_t k = *pk;
+          for (const auto& run : runs) {
+            for (std::uint32_t slot = bgrid.slot_begin(run); slot < bgrid.slot_end(run); ++slot) {
+              const std::uint32_t k = bgrid.items[slot];
               const double dsv = map.ds(q[0], base_s[k]);
               const double dz = q[1] - base_z[k];
               found[count] = k;
