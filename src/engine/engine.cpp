@@ -1124,10 +1124,16 @@ void Engine<D>::forces() {
       };
       // 1. The pairs that cross into a later block: few, in rows near the blocks' ends, none
       // on one thread, so blocks and rows without any are skipped by their counts (reading
-      // every row's grain first took 4.5% of a one-thread saw2d step).
+      // every row's grain first took 4.5% of a one-thread saw2d step), and the rows before
+      // a block's first with any by a search (testing each took 1.4% of the first thread's
+      // samples on two).
       for (int b = t; b < blocks; b += nthreads) {
-        if (x_index[block_start[b]] == x_index[block_start[b + 1]]) continue;
-        for (std::uint32_t i = block_start[b]; i < block_start[b + 1]; ++i) {
+        const std::uint32_t* const x_lo = x_index + block_start[b];
+        if (*x_lo == x_index[block_start[b + 1]]) continue;
+        // The block's first row with any: rows before it hold none, so share its index.
+        const auto first = static_cast<std::uint32_t>(
+            std::upper_bound(x_lo + 1, x_index + block_start[b + 1] + 1, *x_lo) - x_index - 1);
+        for (std::uint32_t i = first; i < block_start[b + 1]; ++i) {
           if (x_index[i] == x_index[i + 1]) continue;
           const Vec<D> ri = pos[i];
           const Vec<D> vi = vel[i];
