@@ -27,8 +27,8 @@ class CellGrid {
   struct Run { std::uint32_t first, last; };
 
   // The neighbour cells of one cell (those within one step along each axis, itself
-  // included, each once) as runs: 3^(K-1) of them, or twice that where a periodic last
-  // axis wraps. In no particular order.
+  // included, each once) as runs: one per neighbour column (at most 3^(K-1)), two where
+  // a periodic last axis wraps. In no particular order.
   struct Runs {
     static constexpr int kMax = K == 1 ? 2 : K == 2 ? 6 : 18;
     Run run[kMax];
