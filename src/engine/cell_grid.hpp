@@ -56,12 +56,6 @@ class CellGrid {
       if (a == K - 1) q = std::clamp(q, 0, full_last - 1) - first_last;
       return std::clamp(q, 0, n[a] - 1);
     }
-    std::uint32_t cell_of(const Vec<K>& r) const {
-      std::uint32_t c = 0;
-      for (int a = 0; a < K; ++a)
-        c = c * static_cast<std::uint32_t>(n[a]) + static_cast<std::uint32_t>(index(a, r[a]));
-      return c;
-    }
     // The columns (cells along the first K - 1 axes) within one step of column q along
     // each of those axes, each once (a periodic axis of fewer than three cells gives
     // each of its cells once). Returns how many.
@@ -168,7 +162,7 @@ class CellGrid {
     const auto m = static_cast<std::uint32_t>(g_.n[K - 1]);
     for (std::size_t i = 0; i < count; ++i) {
       const Vec<K> r = point_of(i);
-      std::uint32_t col = 0;  // as cell_of numbers the cells
+      std::uint32_t col = 0;  // the cell is col * m + its index along the last axis
       for (int a = 0; a + 1 < K; ++a)
         col = col * static_cast<std::uint32_t>(g_.n[a]) + static_cast<std::uint32_t>(g_.index(a, r[a]));
       column_[i] = col;
@@ -188,10 +182,6 @@ class CellGrid {
   }
 
   std::size_t cells() const { return cells_; }
-  std::uint32_t cell_of(const Vec<K>& r) const { return g_.cell_of(r); }
-  Runs runs_around(const Vec<K>& r) const { return g_.runs_around(r); }
-  const std::uint32_t* begin(std::uint32_t c) const { return items_.data() + start_[c]; }
-  const std::uint32_t* end(std::uint32_t c) const { return items_.data() + start_[c + 1]; }
   // Points in the binned order: items()[k] is the point in slot k.
   const std::uint32_t* items() const { return items_.data(); }
 
