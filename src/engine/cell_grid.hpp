@@ -5,8 +5,8 @@
 //
 // Cells are numbered with the last axis fastest. Along the last axis (the height, for
 // the grains) the grid covers only the cells the points occupy at the bin, unless that
-// axis is periodic: the paper's bed fills a sixth of its container's height, and the
-// empty cells above it cost memory and cache in every bin. A cell's neighbours are
+// axis is periodic: on saw2d the grains held cells 2 - 9 of the container's 61 at a bin
+// sampled mid-run, and the empty cells cost memory and cache in every bin. A cell's neighbours are
 // worked out from a table of its column's neighbour columns, not stored per cell. (A
 // grid of the whole container with a table of each cell's neighbours put the 10^5-grain
 // bench's peak at 91 MiB; this, at 57 MiB, and 0.94 of its time.)
