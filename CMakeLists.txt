@@ -59,6 +59,11 @@ add_compile_options(-ffp-contract=off)
 # sqrt as one instruction with no errno check after it (nothing reads errno; the results
 # are IEEE's either way), so that loops over pairs need no call or branch for it.
 add_compile_options(-fno-math-errno)
+# Floating-point exceptions are never read either, so a select may compute both of its
+# sides: without AVX-512's masks GCC would not if-convert (and so not vectorise) loops
+# whose selects add or subtract, the drift's among them (-fopt-info-vec, x86-64-v3).
+# The values are IEEE's either way.
+add_compile_options(-fno-trapping-math)
 add_compile_options(-g)
 if(GRANSEG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
