@@ -1,4 +1,4 @@
-// The list build's candidate test: the vector version (where the build has AVX-512)
+// The list build's candidate test: the vector version (where the build has AVX-512 or AVX2)
 // must pick exactly the slots the one-at-a-time version picks, and both exactly the
 // partners a direct test with the container's minimum image finds.
 #include <gtest/gtest.h>
