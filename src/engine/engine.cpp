@@ -829,11 +829,12 @@ void Engine<D>::rebuild_grain_lists() {
     cross_slot_[i] = p;
     cross_index_[i + 1] = cross_index_[i] + (grain_start_[i + 1] - p);
     for (std::uint32_t q = p; q < grain_start_[i + 1]; ++q)
-      lower_cross_.push_back({grain_nbr_[q], cross_index_[i] + (q - p)});
+      lower_cross_.push_back({grain_nbr_[q], cross_index_[i] + (q - p), i});
   }
   // By higher partner, then by lower partner (q ascends with it).
   std::sort(lower_cross_.begin(), lower_cross_.end(),
             [](const LowerCross& x, const LowerCross& y) { return x.j != y.j ? x.j < y.j : x.q < y.q; });
+  if (cross_ready_.size() != blocks) cross_ready_ = std::vector<Ready>(blocks);
   lower_block_.resize(blocks + 1);
   for (std::size_t b = 0; b <= blocks; ++b)
     lower_block_[b] = static_cast<std::uint32_t>(
@@ -1017,6 +1018,7 @@ void Engine<D>::forces() {
         max_row_, base_cap_, Staged::kCap));
   if constexpr (Drifting) prepare_drift();
   worst_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), WorstContact{});
+  const std::uint64_t sweep = ++sweep_epoch_;
   // Everything the loops read is private to each thread (the copies and the array
   // pointers below), so no use goes through the closure or OpenMP's shared block.
   // transverse: std::true_type or std::false_type. Without the transverse force no
@@ -1050,11 +1052,11 @@ void Engine<D>::forces() {
       const std::uint32_t* const g_start = grain_start_.data();
       const std::uint32_t* const g_nbr = grain_nbr_.data();
       const std::uint32_t* const g_owner = grain_owner_.data();
-      const std::uint32_t* const x_slot = cross_slot_.data();
       const std::uint32_t* const x_index = cross_index_.data();
       const LowerCross* const lower = lower_cross_.data();
       const std::uint32_t* const lower_block = lower_block_.data();
       const std::uint32_t* const block_start = block_start_.data();
+      Ready* const ready = cross_ready_.data();
       Vec<D>* const pf = pair_force_.data();
       Spin<D>* const pt = pair_torque_.data();
       const std::uint32_t* const b_start = base_start_.data();
@@ -1129,43 +1131,39 @@ void Engine<D>::forces() {
         note_overlap(r, sigma, overlap);
         if (overlap != before) worst = {overlap, i, j, false};
       };
-      // 1. The pairs that cross into a later block: few, in rows near the blocks' ends, none
-      // on one thread, so blocks and rows without any are skipped by their counts (reading
-      // every row's grain first took 4.5% of a one-thread saw2d step), and the rows before
-      // a block's first with any by a search (testing each took 1.4% of the first thread's
-      // samples on two).
+      // 1. The pairs that cross into this thread's blocks from earlier ones (few, none on
+      // one thread), computed before any grain moves, by the thread of the higher
+      // partner's block; it then says so. The lower partner's thread waits for that only
+      // when it reaches its first row with such pairs (at the end of its sweep, normally
+      // long after), not at a barrier of all threads.
       for (int b = t; b < blocks; b += nthreads) {
-        const std::uint32_t* const x_lo = x_index + block_start[b];
-        if (*x_lo == x_index[block_start[b + 1]]) continue;
-        // The block's first row with any: rows before it hold none, so share its index.
-        const auto first = static_cast<std::uint32_t>(
-            std::upper_bound(x_lo + 1, x_index + block_start[b + 1] + 1, *x_lo) - x_index - 1);
-        for (std::uint32_t i = first; i < block_start[b + 1]; ++i) {
-          if (x_index[i] == x_index[i + 1]) continue;
-          const Vec<D> ri = pos[i];
-          const Vec<D> vi = vel[i];
+        for (std::uint32_t e = lower_block[b]; e < lower_block[b + 1]; ++e) {
+          const LowerCross x = lower[e];
+          const std::uint32_t i = x.i, j = x.j;
           const double di = diam[i];
-          const Spin<D> wi = spin[i] * di;
-          std::uint32_t q = x_index[i];
-          for (std::uint32_t p = x_slot[i]; p < g_start[i + 1]; ++p, ++q) {
-            const std::uint32_t j = g_nbr[p];
-            const Vec<D> d = sep(ri, pos[j]);
-            const double sigma = 0.5 * (di + diam[j]);
-            const double r2 = norm2(d);
-            PairForce c{};
-            if (r2 < range_squared(cf, sigma)) {
-              c = pair_force(d, r2, sigma, vi - vel[j], (wi + spin[j] * diam[j]) * 0.5);
-              note(c.r, sigma, i, j);
-            }
-            pf[q] = c.f;
-            if constexpr (Tr) pt[q] = c.t;
+          const Vec<D> d = sep(pos[i], pos[j]);
+          const double sigma = 0.5 * (di + diam[j]);
+          const double r2 = norm2(d);
+          PairForce c{};
+          if (r2 < range_squared(cf, sigma)) {
+            c = pair_force(d, r2, sigma, vel[i] - vel[j], (spin[i] * di + spin[j] * diam[j]) * 0.5);
+            note(c.r, sigma, i, j);
           }
+          pf[x.q] = c.f;
+          if constexpr (Tr) pt[x.q] = c.t;
         }
+        ready[b].sweep.store(sweep, std::memory_order_release);
       }
-      threads_barrier();
       const auto sweep_t0 = Clock::now();  // this thread's own work from here on
       for (int b = t; b < blocks; b += nthreads) {
         const std::uint32_t block_lo = block_start[b], block_hi = block_start[b + 1];
+        // The block's first row with crossing pairs (block_hi if none: rows before it hold
+        // none, so share its index), before which the later blocks' threads must have
+        // computed them.
+        const std::uint32_t* const x_lo = x_index + block_lo;
+        std::uint32_t first_crossing = block_hi;
+        if (*x_lo != x_index[block_hi])
+          first_crossing = static_cast<std::uint32_t>(std::upper_bound(x_lo + 1, x_index + block_hi + 1, *x_lo) - x_index - 1);
         // The block's first grain with base partners (the chunks take them in order).
         const std::uint32_t* next_base_row = std::lower_bound(base_rows_begin, base_rows_end, block_lo);
         // 2. Each grain's sum starts with gravity and the pairs from earlier blocks (its
@@ -1195,6 +1193,10 @@ void Engine<D>::forces() {
         // which no row has kicked or drifted yet (that comes after the chunk's sums).
         for (std::uint32_t chunk_lo = block_lo, chunk_hi; chunk_lo < block_hi; chunk_lo = chunk_hi) {
           chunk_hi = chunk_end(chunk_lo, block_hi);
+          if (chunk_hi > first_crossing) {
+            for (int c = b + 1; c < blocks; ++c) Team::wait_until(ready[c].sweep, sweep);
+            first_crossing = block_hi;  // waited
+          }
           std::uint32_t m = stage_pairs<Tr>(g_start[chunk_lo], g_start[chunk_hi], g_owner, g_nbr, pos, vel, spin,
                                             diam, cf, sep, si, sj, sc);
           const std::uint32_t pairs = m;

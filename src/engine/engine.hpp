@@ -5,6 +5,7 @@
 // skin closer (bounded by twice the largest displacement from a guess of the common
 // motion, and by the spread of all displacements), forces at the new positions with the
 // half-step velocities, half kick.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <limits>
@@ -169,10 +170,17 @@ class Engine {
   // crossing tail), and where that tail's pairs sit in pair_force_ (cross_index_[i] ..
   // cross_index_[i + 1] - 1).
   std::vector<std::uint32_t> cross_slot_, cross_index_;
-  // The crossing pairs again, from their higher partner j: sorted by j, then by the
-  // lower partner; block b's grains have entries lower_block_[b] .. lower_block_[b + 1] - 1.
-  struct LowerCross { std::uint32_t j, q; };
+  // The crossing pairs again, from their higher partner j (i the lower one, q its place in
+  // pair_force_): sorted by j, then by the lower partner; block b's grains have entries
+  // lower_block_[b] .. lower_block_[b + 1] - 1.
+  struct LowerCross { std::uint32_t j, q, i; };
   std::vector<LowerCross> lower_cross_;
+  // Per block, the last sweep (by sweep_epoch_) whose crossing pairs into it are in
+  // pair_force_: the block's thread computes them first, and the thread of the block they
+  // come from waits for that before it sums or moves their lower partners (see forces()).
+  struct alignas(64) Ready { std::atomic<std::uint64_t> sweep{0}; };
+  std::vector<Ready> cross_ready_;
+  std::uint64_t sweep_epoch_ = 0;
   std::vector<std::uint32_t> lower_block_;
   std::vector<Vec<D>> pair_force_;  // the crossing pairs' forces (on the lower partner)
   std::vector<Spin<D>> pair_torque_;

@@ -79,12 +79,10 @@ class Team {
       if (static_cast<std::size_t>(t) != me) wait_until(flags_[static_cast<std::size_t>(t)].arrived, e);
   }
 
- private:
-  explicit Team(int threads) : flags_(static_cast<std::size_t>(threads)) {}
-
   // Spins (4096 pauses: about 0.15 ms here, longer than a step's serial part), then yields
   // between looks: a CPU shared with other work (another run, say) goes to it, and an
   // idle one comes straight back (a system call, 1 us at most).
+  // (Public: engine threads wait on flags of their own with it.)
   static void wait_until(const std::atomic<std::uint64_t>& a, std::uint64_t at_least) {
     for (unsigned spins = 0; a.load(std::memory_order_acquire) < at_least; ++spins) {
       if (spins < (1u << 12)) {
@@ -96,6 +94,9 @@ class Team {
       }
     }
   }
+
+ private:
+  explicit Team(int threads) : flags_(static_cast<std::size_t>(threads)) {}
 
   void serve(int me) {
     for (std::uint64_t e = 1;; ++e) {
