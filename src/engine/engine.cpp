@@ -167,14 +167,6 @@ void on_threads(Body&& body) {
   }
 }
 
-// The calling thread's equal share [first, last) of n items, inside a part of on_threads:
-// the stretch schedule(static) would give, without libgomp's barrier at the loop's end
-// (a part that needs one calls threads_barrier, the team's, a sixth of libgomp's cost).
-inline std::pair<std::int64_t, std::int64_t> equal_share(std::int64_t n) {
-  const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-  return {n * t / team, n * (t + 1) / team};
-}
-
 // A barrier among the threads running a part of on_threads.
 inline void threads_barrier() {
   if (Team* team = Team::current()) {
@@ -729,7 +721,7 @@ void Engine<D>::rebuild_grain_lists() {
     std::uint32_t* const start = grain_start_.data();
     // The grains copied into the grid's binned order, so that a run of cells is one
     // stretch of memory.
-    for (auto [k, k_end] = equal_share(nn); k < k_end; ++k) {
+    for (auto [k, k_end] = this_threads_share(nn); k < k_end; ++k) {
       const std::uint32_t j = grid.items[k];
       for (int a = 0; a < D; ++a) slots_.r[a][static_cast<std::size_t>(k)] = pos[j][a];
       slots_.d[static_cast<std::size_t>(k)] = diam[j];
@@ -981,7 +973,7 @@ void Engine<D>::rebuild_base_lists() {
   const auto cap = static_cast<std::size_t>(base_cap_);
   const std::int64_t nn = static_cast<std::int64_t>(n);
   on_threads([&] {
-    for (auto [ii, ii_end] = equal_share(nn); ii < ii_end; ++ii) {
+    for (auto [ii, ii_end] = this_threads_share(nn); ii < ii_end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       std::copy(base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap),
                 base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap + (base_start_[i + 1] - base_start_[i])),
