@@ -15,7 +15,7 @@
 #include <immintrin.h>
 #define GRANSEG_CANDIDATES_AVX512 1
 #elif defined(__AVX2__)
-#include <immintrin.h>
+#include "engine/avx2_lanes.hpp"
 #define GRANSEG_CANDIDATES_AVX2 1
 #endif
 
@@ -104,12 +104,7 @@ std::size_t candidates(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t 
   }
   return count;
 #elif defined(GRANSEG_CANDIDATES_AVX2)
-  // AVX2 has no compress: the kept lanes' indices are moved to the front by a permute
-  // looked up from the 4-bit mask of kept lanes.
-  alignas(16) static constexpr std::int32_t kFront[16][4] = {
-      {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0},
-      {1, 2, 0, 0}, {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0},
-      {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+  // AVX2 has no compress: the kept lanes' indices are moved to the front (avx2_lanes.hpp).
   std::size_t count = 0;
   const __m256d half_cf = _mm256_set1_pd(q.half_cf), di = _mm256_set1_pd(q.d), skin = _mm256_set1_pd(q.skin);
   const __m128i sign = _mm_set1_epi32(static_cast<int>(0x80000000u));  // unsigned order as signed
@@ -121,14 +116,7 @@ std::size_t candidates(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t 
     __m256d r2;
     for (int a = 0; a < D; ++a) {
       __m256d x = _mm256_sub_pd(_mm256_set1_pd(q.r[a]), _mm256_maskload_pd(s.r[a].data() + k, live64));
-      if (q.box->periodic(a)) {  // the minimum image, as Container::separation takes it
-        const double length = q.box->length(a);
-        const __m256d L = _mm256_set1_pd(length), half = _mm256_set1_pd(0.5 * length);
-        const __m256d above = _mm256_cmp_pd(x, half, _CMP_GT_OQ);
-        const __m256d below = _mm256_andnot_pd(above, _mm256_cmp_pd(x, _mm256_sub_pd(_mm256_setzero_pd(), half), _CMP_LT_OQ));
-        x = _mm256_blendv_pd(x, _mm256_sub_pd(x, L), above);
-        x = _mm256_blendv_pd(x, _mm256_add_pd(x, L), below);
-      }
+      if (q.box->periodic(a)) x = avx2::minimum_image(x, q.box->length(a));  // as Container::separation takes it
       r2 = a == 0 ? _mm256_mul_pd(x, x) : _mm256_add_pd(r2, _mm256_mul_pd(x, x));  // as norm2 sums
     }
     const __m256d reach = _mm256_add_pd(_mm256_mul_pd(half_cf, _mm256_add_pd(di, _mm256_maskload_pd(s.d.data() + k, live64))), skin);
@@ -136,8 +124,7 @@ std::size_t candidates(const SlotColumns<D>& s, std::uint32_t k0, std::uint32_t 
     const __m128i j = _mm_maskload_epi32(reinterpret_cast<const int*>(s.index.data() + k), live32);
     const int higher = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(_mm_xor_si128(j, sign), i)));
     const int keep = near & higher & _mm_movemask_ps(_mm_castsi128_ps(live32));
-    const __m128i front = _mm_load_si128(reinterpret_cast<const __m128i*>(kFront[keep]));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + count), _mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps(j), front)));
+    avx2::store_front(out + count, j, keep);
     count += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(keep)));
   }
   return count;

@@ -73,6 +73,7 @@ struct RadialMap {
 // tests in the hottest loops).
 template <int D, bool Periodic>
 struct MinImage {
+  static constexpr bool kPeriodic = Periodic;
   const Container<D>& box;
   [[gnu::always_inline]] Vec<D> operator()(const Vec<D>& a, const Vec<D>& b) const {
     if constexpr (Periodic) return box.separation(a, b);
@@ -100,13 +101,6 @@ template <int D>
 // contact that may beat the current largest (a few per step), not for every contact.
 [[gnu::always_inline]] inline void note_overlap(double r, double sigma, double& max_overlap) {
   if (sigma - r > max_overlap * sigma) max_overlap = std::max(max_overlap, 1.0 - r / sigma);
-}
-
-// A pair's interaction range, squared, from its mean diameter sigma: one expression
-// for the force loop and for the lists' completeness check, which must agree to the bit.
-[[gnu::always_inline]] inline double range_squared(double cf, double sigma) {
-  const double range = cf * sigma;
-  return range * range;
 }
 
 // Force on grain i from one partner; accumulates into f and tq (the reference path's).
@@ -190,9 +184,9 @@ inline void sort_row(std::uint32_t* first, std::uint32_t* last) {
 
 }  // namespace
 
-// Stages the in-range pairs of list slots [p, p_end) (see the force sweep) and returns
-// how many there are. A function of its own: inlined into the sweep's body, the same two
-// loops were slower than one (1.016 of the time on saw2d).
+// Stages the in-range pairs of list slots [p, p_end) (see the force sweep and
+// engine/pair_staging.hpp) and returns how many there are. A function of its own: inlined
+// into the sweep's body, the same two loops were slower than one (1.016 of the time on saw2d).
 template <int D>
 template <bool Tr, class Sep>
 [[gnu::noinline]] std::uint32_t Engine<D>::stage_pairs(std::uint32_t p, std::uint32_t p_end,
@@ -200,38 +194,10 @@ template <bool Tr, class Sep>
                                                        const Vec<D>* pos, const Vec<D>* vel, const Spin<D>* spin,
                                                        const double* diam, double cf, Sep sep, std::uint32_t* si,
                                                        std::uint32_t* sj, double* sc) {
-  auto col = [sc](int c) __attribute__((always_inline)) { return Staged::column(sc, c); };
-  std::uint32_t m = 0;
-  for (; p < p_end; ++p) {
-    const std::uint32_t o = g_owner[p];
-    const std::uint32_t i = o & kOwnerMask, j = g_nbr[p];
-    const Vec<D> d = sep(pos[i], pos[j]);
-    const double sigma = 0.5 * (diam[i] + diam[j]);
-    const double r2 = norm2(d);
-    // A crossing pair's force is in the pair buffer already (step 1).
-    const bool keep = (r2 < range_squared(cf, sigma)) & ((o & kCrossing) == 0);
-    si[m] = i;
-    sj[m] = j;
-    for (int a = 0; a < D; ++a) col(Staged::kD + a)[m] = d[a];
-    col(Staged::kR2)[m] = r2;
-    col(Staged::kSigma)[m] = sigma;
-    m += keep ? 1 : 0;
-  }
-  // The kept pairs' velocities and spins in a second loop, which carries no count from
-  // one pair to the next (in the first loop every store waits on it). Against the one
-  // loop inlined, whole process, one thread: cyl3d 0.957 of the time, saw2d 0.994 (within
-  // the noise); in a test loop with half the slots kept, 0.85. GCC 12 leaves this loop
-  // scalar (-fopt-info-vec), which is as well:
-  // in a test program on these CPUs gathers took about twice the time of scalar loads.
-  for (std::uint32_t k = 0; k < m; ++k) {
-    const std::uint32_t i = si[k], j = sj[k];
-    const Vec<D> v_ij = vel[i] - vel[j];
-    for (int a = 0; a < D; ++a) col(Staged::kV + a)[k] = v_ij[a];
-    if constexpr (Tr) {
-      const Spin<D> spin_half = (spin[i] * diam[i] + spin[j] * diam[j]) * 0.5;
-      Staged::put_spin(sc, Staged::kSh, k, spin_half);
-    }
-  }
+  static constexpr StagingLayout kLayout{Staged::kStride, Staged::kD, Staged::kV, Staged::kSh, Staged::kR2,
+                                         Staged::kSigma};
+  const std::uint32_t m = stage_slots<kLayout, Sep::kPeriodic>(p, p_end, g_owner, g_nbr, pos, diam, cf, sep.box, si, sj, sc);
+  stage_motion<kLayout, Tr>(m, si, sj, vel, spin, diam, sc);
   return m;
 }
 

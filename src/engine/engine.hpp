@@ -16,6 +16,7 @@
 
 #include "engine/candidate_test.hpp"
 #include "engine/cell_grid.hpp"
+#include "engine/pair_staging.hpp"
 #include "engine/state.hpp"
 #include "geometry/base_profile.hpp"
 #include "geometry/container.hpp"
@@ -152,7 +153,7 @@ class Engine {
   // cross_slot_), so that the force sweep walks a chunk's pairs in one loop, not a short
   // loop per row (see forces()).
   std::vector<std::uint32_t> grain_owner_;
-  static constexpr std::uint32_t kCrossing = 0x80000000u, kOwnerMask = 0x7fffffffu;
+  static constexpr std::uint32_t kCrossing = kSlotCrossing, kOwnerMask = kSlotOwnerMask;
   std::size_t max_row_ = 0;  // the longest row
   std::vector<std::vector<std::uint32_t>> scan_rows_, scan_owners_;  // per thread: its rows during a build
   SlotColumns<D> slots_;  // the grains in the grid's binned order, during a build
@@ -202,6 +203,7 @@ class Engine {
     std::vector<double> columns;
     // Entries a row's base contacts fill at a time (past kCap too: kStride leaves room).
     static constexpr std::uint32_t kRowFill = 8;
+    static_assert(kStride - kCap >= kStagingSlack);
     std::vector<std::uint32_t> i, j;  // the contact's grains (j: the partner; not set for the base)
     // Column c of the buffer sc points to; a spin or torque fills kSpinParts columns from c.
     [[gnu::always_inline]] static double* column(double* sc, int c) {
@@ -221,7 +223,7 @@ class Engine {
       if (!j.empty()) return;
       columns.resize(kColumns * kStride);
       i.resize(kStride);
-      j.resize(kCap);
+      j.resize(kStride);
     }
   };
   std::vector<Staged> staged_;
