@@ -320,13 +320,14 @@ struct Engine<D>::Drift {
 
   // Rows lo .. hi - 1, with the closing half kick of the step before first when Closing
   // (the force sweep's: one pass over the grains fewer). 2D without openings takes the
-  // vector loop; otherwise grain by grain (a 3D form in a test program: GCC 12 vectorised
-  // it but ran its scalar copy, no faster than grain by grain).
+  // vector loop (the scenarios' z is always open: a base below, escape above an error);
+  // otherwise grain by grain (a 3D form in a test program: GCC 12 vectorised it but ran
+  // its scalar copy, no faster than grain by grain).
   template <bool Closing>
   [[gnu::noinline]] void rows(std::uint32_t lo, std::uint32_t hi, DriftTally& t,
                               std::vector<std::uint32_t>& fast) const {
     if constexpr (D == 2) {
-      if (box->openings.empty()) {
+      if (box->openings.empty() && box->kind[1] == Boundary::open) {
         for (std::uint32_t b = lo; b < hi; b += kRows) {
           const std::uint32_t e = std::min(hi, b + kRows);
           if (have_refs) rows_2d<Closing, true>(b, e, t, fast);
@@ -385,7 +386,12 @@ struct Engine<D>::Drift {
   template <bool Closing, bool Refs>
   [[gnu::always_inline]] void rows_2d(std::uint32_t lo, std::uint32_t hi, DriftTally& t,
                                       std::vector<std::uint32_t>& fast) const {
-    const auto X = box->axis(0), Z = box->axis(1);
+    const auto X = box->axis(0);
+    // The minimum image along x (none where no axis is periodic).
+    auto image_x = [X](double d) __attribute__((always_inline)) {
+      if constexpr (Sep::kPeriodic) return X.minimum_image(d);
+      else return d;
+    };
     const double cx = centre[0], cz = centre[1];
     const double hh = h, step = dt, top = ztop, floor = zfloor, zb = zb_next, fast2 = half_skin2;
     Vec<D>* const p = pos;
@@ -415,8 +421,7 @@ struct Engine<D>::Drift {
       vz += fz * hm;
       wi += tw * hI;
       double rx = p[i].c[0] + vx * step, rz = p[i].c[1] + vz * step;
-      X.enforce(rx, vx);
-      Z.enforce(rz, vz);
+      X.template enforce<Sep::kPeriodic>(rx, vx);  // z is open: nothing to enforce
       p[i].c[0] = rx;
       p[i].c[1] = rz;
       u[i].c[0] = vx;
@@ -424,7 +429,7 @@ struct Engine<D>::Drift {
       w[i] = wi;
       bad |= !(rz < top && rz >= floor) || !std::isfinite(wi) ? 1 : 0;
       if constexpr (Refs) {
-        const double mx = X.minimum_image(rx - g[i].c[0]), mz = Z.minimum_image(rz - g[i].c[1]);
+        const double mx = image_x(rx - g[i].c[0]), mz = rz - g[i].c[1];
         const double ex = mx - cx, ez = mz - cz;
         const double mc = ex * ex + ez * ez;
         dc = std::max(dc, mc);
@@ -434,7 +439,7 @@ struct Engine<D>::Drift {
         zlo = std::min(zlo, mz);
         xhi = std::max(xhi, mx);
         zhi = std::max(zhi, mz);
-        const double bx = X.minimum_image(rx - b[i].c[0]), bz = Z.minimum_image((rz - zb) - b[i].c[1]);
+        const double bx = image_x(rx - b[i].c[0]), bz = (rz - zb) - b[i].c[1];
         db = std::max(db, (bx * bx + bz * bz) * slack[i]);
       }
     }

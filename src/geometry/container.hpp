@@ -56,13 +56,20 @@ struct Container {
   struct Axis {
     double lo, hi, L;
     bool periodic, walls;
-    // A periodic wrap or a mirror reflection of one coordinate and its velocity.
+    // A periodic wrap or a mirror reflection of one coordinate and its velocity. With
+    // MayWrap false the axis must not be periodic: the wrap is left out (the vector loops
+    // that call this compute every case and then select).
+    template <bool MayWrap = true>
     [[gnu::always_inline]] void enforce(double& r, double& v) const {
-      const bool below = r < lo, past_wrap = r >= hi, past_wall = r > hi;
-      const double wrapped = below ? r + L : (past_wrap ? r - L : r);
+      const bool below = r < lo, past_wall = r > hi;
       const double mirrored = below ? 2.0 * lo - r : (past_wall ? 2.0 * hi - r : r);
       v = walls && (below || past_wall) ? -v : v;
-      r = periodic ? wrapped : (walls ? mirrored : r);
+      if constexpr (MayWrap) {
+        const double wrapped = below ? r + L : (r >= hi ? r - L : r);
+        r = periodic ? wrapped : (walls ? mirrored : r);
+      } else {
+        r = walls ? mirrored : r;
+      }
     }
     // The minimum image of a separation along this axis (separation uses it).
     [[gnu::always_inline]] double minimum_image(double d) const {
