@@ -2,7 +2,10 @@
 # granseg vs LAMMPS (GRANULAR package) on the paper's 2D sawtooth system, measured
 # side by side in one go, with the anchor input in ../shared/anchors/lammps.
 #   bench/compare-lammps.sh [STEPS] [THREADS...]
-# Prints each figure (ns per particle-step over the timed segment) and the ratio.
+# Prints each figure (ns per particle-step over the timed segment) and the ratio. With
+# GRANSEG_COMPARE_REPEATS=R the two codes run alternately R times at each thread count and
+# the figures are the medians, the ratio the median of the R pairs' ratios: on these VMs
+# one code alone drifted by 15% within minutes, which moves a single pair's ratio as much.
 # One-core runs of both codes are pinned to the same CPU (the last one, or
 # GRANSEG_BENCH_CPU): on this project's 2-core VMs the two CPUs at times ran the same
 # benchmark up to 35% apart, so an unpinned ratio could depend on where each run landed.
@@ -45,9 +48,20 @@ run_granseg() {  # $1 = threads
 }
 printf "%-34s %12s\n" "system saw2d, $steps timed steps" "ns/particle-step"
 [[ ${#pin[@]} -gt 0 ]] && echo "(one-core runs on CPU $cpu)"
+repeats=${GRANSEG_COMPARE_REPEATS:-1}
+[[ $repeats =~ ^[1-9][0-9]*$ ]] || { echo "compare-lammps: GRANSEG_COMPARE_REPEATS must be a positive integer" >&2; exit 2; }
+median() { tr ' ' '\n' | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
 for t in "${threads[@]}"; do
-  l=$(run_lammps "$t")
-  g=$(run_granseg "$t")
-  printf "%-34s %12s\n" "LAMMPS, $t MPI rank(s)" "$l" "granseg, $t thread(s)" "$g"
-  awk -v l="$l" -v g="$g" -v t="$t" 'BEGIN { printf "%-34s %12.2fx\n", "speed-up at " t " (LAMMPS / granseg)", l / g }'
+  ls=() gs=() rs=()
+  for ((r = 1; r <= repeats; ++r)); do
+    l=$(run_lammps "$t")
+    g=$(run_granseg "$t")
+    ls+=("$l") gs+=("$g") rs+=("$(awk -v l="$l" -v g="$g" 'BEGIN { printf "%.3f", l / g }')")
+    ((repeats > 1)) && printf "  %d thread(s), pair %d: LAMMPS %s, granseg %s, %sx\n" "$t" "$r" "$l" "$g" "${rs[-1]}"
+  done
+  label=""
+  ((repeats > 1)) && label=" (median of $repeats)"
+  printf "%-34s %12s\n" "LAMMPS, $t MPI rank(s)$label" "$(echo "${ls[*]}" | median)" \
+    "granseg, $t thread(s)$label" "$(echo "${gs[*]}" | median)"
+  printf "%-34s %12.2fx\n" "speed-up at $t (LAMMPS / granseg)$label" "$(echo "${rs[*]}" | median)"
 done
