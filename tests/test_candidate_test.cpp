@@ -8,19 +8,14 @@
 
 #include "engine/candidate_test.hpp"
 #include "geometry/container.hpp"
+#include "support/kernel_box.hpp"
 
 namespace granseg {
 namespace {
 
 template <int D>
 void expect_same_partners(bool periodic_x) {
-  Container<D> box;
-  for (int a = 0; a < D; ++a) {
-    box.lo[a] = -3.0;
-    box.hi[a] = 4.5;
-    box.kind[a] = Boundary::walls;
-  }
-  if (periodic_x) box.kind[0] = Boundary::periodic;
+  const Container<D> box = testing::kernel_test_box<D>(periodic_x);
   std::mt19937 rng(11);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   SlotColumns<D> slots;

@@ -10,6 +10,7 @@
 
 #include "engine/pair_staging.hpp"
 #include "geometry/container.hpp"
+#include "support/kernel_box.hpp"
 
 namespace granseg {
 namespace {
@@ -32,13 +33,7 @@ void expect_same_staging() {
     if constexpr (D == 2) return a == 0 ? w : 0.0;
     else return w[a];
   };
-  Container<D> box;
-  for (int a = 0; a < D; ++a) {
-    box.lo[a] = -3.0;
-    box.hi[a] = 4.5;
-    box.kind[a] = Boundary::walls;
-  }
-  if (Periodic) box.kind[0] = Boundary::periodic;
+  const Container<D> box = testing::kernel_test_box<D>(Periodic);
   std::mt19937 rng(17);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const std::uint32_t grains = 120;
