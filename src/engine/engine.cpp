@@ -386,12 +386,7 @@ struct Engine<D>::Drift {
   template <bool Closing, bool Refs>
   [[gnu::always_inline]] void rows_2d(std::uint32_t lo, std::uint32_t hi, DriftTally& t,
                                       std::vector<std::uint32_t>& fast) const {
-    const auto X = box->axis(0);
-    // The minimum image along x (none where no axis is periodic).
-    auto image_x = [X](double d) __attribute__((always_inline)) {
-      if constexpr (Sep::kPeriodic) return X.minimum_image(d);
-      else return d;
-    };
+    const auto X = box->axis(0);  // periodic only if Sep is; z is open (see rows)
     const double cx = centre[0], cz = centre[1];
     const double hh = h, step = dt, top = ztop, floor = zfloor, zb = zb_next, fast2 = half_skin2;
     Vec<D>* const p = pos;
@@ -429,7 +424,7 @@ struct Engine<D>::Drift {
       w[i] = wi;
       bad |= !(rz < top && rz >= floor) || !std::isfinite(wi) ? 1 : 0;
       if constexpr (Refs) {
-        const double mx = image_x(rx - g[i].c[0]), mz = rz - g[i].c[1];
+        const double mx = X.template minimum_image<Sep::kPeriodic>(rx - g[i].c[0]), mz = rz - g[i].c[1];
         const double ex = mx - cx, ez = mz - cz;
         const double mc = ex * ex + ez * ez;
         dc = std::max(dc, mc);
@@ -439,7 +434,7 @@ struct Engine<D>::Drift {
         zlo = std::min(zlo, mz);
         xhi = std::max(xhi, mx);
         zhi = std::max(zhi, mz);
-        const double bx = image_x(rx - b[i].c[0]), bz = (rz - zb) - b[i].c[1];
+        const double bx = X.template minimum_image<Sep::kPeriodic>(rx - b[i].c[0]), bz = (rz - zb) - b[i].c[1];
         db = std::max(db, (bx * bx + bz * bz) * slack[i]);
       }
     }

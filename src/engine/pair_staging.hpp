@@ -123,7 +123,7 @@ std::uint32_t stage_slots(std::uint32_t p, std::uint32_t p_end, const std::uint3
 // The staged pairs' relative velocities v_i - v_j and, with transverse forces (Tr), the
 // spins' half sum (spin_i d_i + spin_j d_j) / 2, for entries [0, m): a loop of its own,
 // which carries no count from one pair to the next (against one loop, whole process, one
-// thread: cyl3d 0.957 of the time, saw2d 0.994). GCC leaves it scalar (it would need
+// thread: cyl3d 0.957 of the time, saw2d 0.994; session 15). GCC leaves it scalar (it would need
 // gathers); an AVX2 version four pairs at a time took 0.9 of its samples on saw2d, about
 // 0.5% of the run (session 19), too little to keep a second copy for.
 template <StagingLayout L, bool Tr, int D>

@@ -57,8 +57,8 @@ struct Container {
     double lo, hi, L;
     bool periodic, walls;
     // A periodic wrap or a mirror reflection of one coordinate and its velocity. With
-    // MayWrap false the axis must not be periodic: the wrap is left out (the vector loops
-    // that call this compute every case and then select).
+    // MayWrap false the axis must not be periodic: the wrap is left out at compile time
+    // (the vector loops that call this compute every case and then select).
     template <bool MayWrap = true>
     [[gnu::always_inline]] void enforce(double& r, double& v) const {
       const bool below = r < lo, past_wall = r > hi;
@@ -71,9 +71,11 @@ struct Container {
         r = walls ? mirrored : r;
       }
     }
-    // The minimum image of a separation along this axis (separation uses it).
+    // The minimum image of a separation along this axis (separation uses it); with MayWrap
+    // false, as for enforce, the axis must not be periodic and d is returned as it is.
+    template <bool MayWrap = true>
     [[gnu::always_inline]] double minimum_image(double d) const {
-      if (!periodic) return d;
+      if (!MayWrap || !periodic) return d;
       if (d > 0.5 * L) return d - L;
       if (d < -0.5 * L) return d + L;
       return d;
