@@ -3,6 +3,7 @@
 // so every point within one cell width of it; their tops must be their largest points;
 // and the binned order must be that of a grid over the whole box.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <array>
@@ -158,6 +159,68 @@ TEST(CellGrid, RunsAreTheNeighbourCells3D) {
   expect_runs_are_the_neighbours<3>(lo, hi, {false, true, false}, 1.1, 0.3, 0.6);
   expect_runs_are_the_neighbours<3>(lo, hi, {true, true, true}, 1.9, 0, 1.0);  // wraps along the last axis too
   expect_runs_are_the_neighbours<3>(lo, hi, {true, true, true}, 3.0, 0, 1.0);  // two cells along the last
+}
+
+// The bin shared by several threads, each its own share of the points (uneven shares, one
+// of them empty), is the one-thread bin: the same binned order, cell starts, tops and
+// cells, and the same narrowed geometry.
+template <int K>
+void expect_shared_bin_is_one_thread_bin(const double (&lo)[K], const double (&hi)[K], const bool (&per)[K],
+                                         double cell, int threads) {
+  std::mt19937 rng(11);
+  std::vector<Vec<K>> pts(700);
+  for (auto& p : pts)
+    for (int a = 0; a < K; ++a)
+      p[a] = std::uniform_real_distribution<double>(lo[a], a == K - 1 ? lo[a] + 0.4 * (hi[a] - lo[a]) : hi[a])(rng);
+  auto point_of = [&](std::size_t i) { return pts[i]; };
+  CellGrid<K> one, shared;
+  one.configure(lo, hi, per, cell);
+  shared.configure(lo, hi, per, cell);
+  one.bin(pts.size(), point_of);
+  // Share t ends at n (t + 1)^2 / T^2; with three threads or more the second is empty.
+  std::vector<std::size_t> ends(static_cast<std::size_t>(threads) + 1, 0);
+  for (int t = 0; t < threads; ++t)
+    ends[static_cast<std::size_t>(t) + 1] =
+        t == 1 && threads > 2 ? ends[1]
+                              : pts.size() * static_cast<std::size_t>((t + 1) * (t + 1)) / static_cast<std::size_t>(threads * threads);
+  for (int round = 0; round < 2; ++round) {  // twice: a rebin reuses the scratch
+    shared.prepare_bin(pts.size(), threads);
+    int team = 0;
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+#pragma omp single
+      team = omp_get_num_threads();
+      if (team == threads)
+        shared.bin_share(t, threads, ends[static_cast<std::size_t>(t)], ends[static_cast<std::size_t>(t) + 1], point_of,
+                         [] {
+#pragma omp barrier
+                         });
+    }
+    ASSERT_EQ(team, threads) << "OpenMP gave a smaller team";
+    ASSERT_EQ(shared.cells(), one.cells());
+    const auto a = one.view(), b = shared.view();
+    const std::size_t n = pts.size(), cells = one.cells();
+    EXPECT_EQ(b.g.n[K - 1], a.g.n[K - 1]);
+    EXPECT_EQ(b.g.first_last, a.g.first_last);
+    EXPECT_EQ(std::vector<std::uint32_t>(b.items, b.items + n), std::vector<std::uint32_t>(a.items, a.items + n));
+    EXPECT_EQ(std::vector<std::uint32_t>(b.start, b.start + cells + 1),
+              std::vector<std::uint32_t>(a.start, a.start + cells + 1));
+    EXPECT_EQ(std::vector<std::uint32_t>(b.top, b.top + cells), std::vector<std::uint32_t>(a.top, a.top + cells));
+    EXPECT_EQ(std::vector<std::uint32_t>(b.cell, b.cell + n), std::vector<std::uint32_t>(a.cell, a.cell + n));
+    EXPECT_EQ(std::vector<std::uint32_t>(b.column, b.column + n), std::vector<std::uint32_t>(a.column, a.column + n));
+  }
+}
+
+TEST(CellGrid, SharedBinIsTheOneThreadBin) {
+  const double lo2[2] = {0, 0}, hi2[2] = {30, 12};
+  const double lo3[3] = {-5, -5, 0}, hi3[3] = {5, 5, 8};
+  for (int threads : {2, 3, 4}) {
+    expect_shared_bin_is_one_thread_bin<2>(lo2, hi2, {false, false}, 1.3, threads);
+    expect_shared_bin_is_one_thread_bin<2>(lo2, hi2, {true, false}, 1.3, threads);
+    expect_shared_bin_is_one_thread_bin<3>(lo3, hi3, {true, true, false}, 1.1, threads);
+    expect_shared_bin_is_one_thread_bin<3>(lo3, hi3, {true, true, true}, 1.9, threads);
+  }
 }
 
 }  // namespace

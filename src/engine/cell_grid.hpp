@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "model/vec.hpp"
@@ -133,7 +134,7 @@ class CellGrid {
     }
     g_.full_last = g_.n[K - 1];
     g_.first_last = 0;
-    cells_ = count_cells();
+    cells_ = cell_count(g_);
     // Each column's neighbour columns, a fixed number of slots per column.
     const std::size_t columns = cells_ / static_cast<std::size_t>(g_.n[K - 1]);
     column_nbrs_.assign(columns * Geometry::kColumns, 0);
@@ -152,33 +153,102 @@ class CellGrid {
     }
   }
 
+  // Bins points 0 .. count - 1 on this thread.
   template <class PointOf>
   void bin(std::size_t count, PointOf point_of) {
-    fit_last_axis(count, point_of);
-    start_.assign(cells_ + 1, 0);
-    top_.assign(cells_, 0);
+    prepare_bin(count, 1);
+    bin_share(0, 1, 0, count, point_of, [] {});
+  }
+
+  // The same bin shared by `threads` threads, each binning its own share of the points
+  // (on saw2d a bin on one thread was 2.6% of a two-thread run's time, the other thread
+  // waiting through it): prepare_bin on one thread first, then
+  // bin_share on every thread t of the `threads` (at most as many as prepared), its share points lo .. hi - 1 (the
+  // shares in thread order, together 0 .. count - 1), barrier() a barrier of all of
+  // them. The result is the one-thread bin's, bit for bit. Returns at a barrier, with
+  // the grid complete.
+  void prepare_bin(std::size_t count, int threads) {
     cell_.resize(count);
     column_.resize(count);  // kept for runs_of, which would otherwise divide to find it
-    const auto m = static_cast<std::uint32_t>(g_.n[K - 1]);
-    for (std::size_t i = 0; i < count; ++i) {
+    items_.resize(count);
+    shares_.resize(static_cast<std::size_t>(threads));
+  }
+
+  template <class PointOf, class Barrier>
+  void bin_share(int t, int threads, std::size_t lo, std::size_t hi, PointOf point_of, Barrier barrier) {
+    const auto team = std::span<Share>(shares_.data(), static_cast<std::size_t>(threads));
+    Share& mine = shares_[static_cast<std::size_t>(t)];
+    // 1. The share's extent along the last axis (the last axis's cells are narrowed to
+    // the points'). The geometry is read here, before any thread changes it.
+    Geometry g = g_;
+    if (!g.periodic[K - 1] && lo < hi) {
+      double x_lo = point_of(lo)[K - 1], x_hi = x_lo;
+      for (std::size_t i = lo + 1; i < hi; ++i) {
+        const double x = point_of(i)[K - 1];
+        x_lo = std::min(x_lo, x);
+        x_hi = std::max(x_hi, x);
+      }
+      mine.x_lo = x_lo;
+      mine.x_hi = x_hi;
+    }
+    mine.empty = lo >= hi;
+    barrier();
+    // 2. The same narrowed geometry on every thread, from all the extents; each thread's
+    // points' cells and its count of points in each cell.
+    if (!g.periodic[K - 1]) narrow_last_axis(g, team);
+    const std::size_t cells = cell_count(g);
+    if (t == 0) {
+      g_ = g;
+      cells_ = cells;
+      start_.resize(cells + 1);
+      top_.resize(cells);
+    }
+    std::vector<std::uint32_t>& count_in = mine.count;
+    count_in.assign(cells, 0);
+    const auto m = static_cast<std::uint32_t>(g.n[K - 1]);
+    for (std::size_t i = lo; i < hi; ++i) {
       const Vec<K> r = point_of(i);
       std::uint32_t col = 0;  // the cell is col * m + its index along the last axis
       for (int a = 0; a + 1 < K; ++a)
-        col = col * static_cast<std::uint32_t>(g_.n[a]) + static_cast<std::uint32_t>(g_.index(a, r[a]));
+        col = col * static_cast<std::uint32_t>(g.n[a]) + static_cast<std::uint32_t>(g.index(a, r[a]));
       column_[i] = col;
-      cell_[i] = col * m + static_cast<std::uint32_t>(g_.index(K - 1, r[K - 1]));
-      ++start_[cell_[i] + 1];
+      cell_[i] = col * m + static_cast<std::uint32_t>(g.index(K - 1, r[K - 1]));
+      ++count_in[cell_[i]];
     }
-    for (std::size_t c = 0; c < cells_; ++c) start_[c + 1] += start_[c];
-    items_.resize(count);
-    fill_.assign(start_.begin(), start_.end() - 1);
-    // In ascending order, so each cell's last point written is its largest (the grid has
-    // more cells than points, most of them empty: no pass over the cells for it).
-    for (std::size_t i = 0; i < count; ++i) {
+    barrier();
+    // 3. Each thread adds up a stretch of the cells; then it works out their starts and,
+    // in each, where each thread's points go (thread by thread: each cell lists its
+    // points in ascending order). The counts become those places.
+    const std::size_t c_lo = cells * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+    const std::size_t c_hi = cells * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
+    std::uint32_t total = 0;
+    for (const Share& other : team)
+      for (std::size_t c = c_lo; c < c_hi; ++c) total += other.count[c];
+    mine.stretch_total = total;
+    barrier();
+    std::uint32_t at = 0;
+    for (int u = 0; u < t; ++u) at += team[static_cast<std::size_t>(u)].stretch_total;
+    for (std::size_t c = c_lo; c < c_hi; ++c) {
+      start_[c] = at;
+      for (Share& other : team) {
+        const std::uint32_t here = other.count[c];
+        other.count[c] = at;
+        at += here;
+      }
+      top_[c] = 0;
+    }
+    if (t == threads - 1) start_[cells] = at;
+    barrier();
+    // 4. Each thread places its points. The point that fills a cell's last slot is its
+    // largest (the cell's points are placed in ascending order), so exactly one thread
+    // writes each occupied cell's top.
+    for (std::size_t i = lo; i < hi; ++i) {
       const std::uint32_t c = cell_[i];
-      items_[fill_[c]++] = static_cast<std::uint32_t>(i);
-      top_[c] = static_cast<std::uint32_t>(i);
+      const std::uint32_t slot = count_in[c]++;
+      items_[slot] = static_cast<std::uint32_t>(i);
+      if (slot + 1 == start_[c + 1]) top_[c] = static_cast<std::uint32_t>(i);
     }
+    barrier();
   }
 
   std::size_t cells() const { return cells_; }
@@ -218,34 +288,42 @@ class CellGrid {
   }
 
  private:
-  std::size_t count_cells() const {
+  // One binning thread's extent along the last axis and counts per cell (then its next
+  // free slot in each), on lines of their own.
+  struct alignas(64) Share {
+    double x_lo = 0, x_hi = 0;
+    bool empty = true;
+    std::uint32_t stretch_total = 0;  // points in the thread's stretch of cells
+    std::vector<std::uint32_t> count;
+  };
+
+  static std::size_t cell_count(const Geometry& g) {
     std::size_t total = 1;
-    for (int a = 0; a < K; ++a) total *= static_cast<std::size_t>(g_.n[a]);
+    for (int a = 0; a < K; ++a) total *= static_cast<std::size_t>(g.n[a]);
     return total;
   }
 
-  // The last axis's cells narrowed to those from the lowest point's to the highest's
-  // (the cell of each point is the one the whole box's grid gives it, so the binned
-  // order is that grid's).
-  template <class PointOf>
-  void fit_last_axis(std::size_t count, PointOf point_of) {
-    if (g_.periodic[K - 1]) return;
-    g_.first_last = 0;
-    g_.n[K - 1] = g_.full_last;
-    int q_lo = 0, q_hi = 0;
-    if (count > 0) {
-      double x_lo = point_of(0)[K - 1], x_hi = x_lo;
-      for (std::size_t i = 1; i < count; ++i) {
-        const double x = point_of(i)[K - 1];
-        x_lo = std::min(x_lo, x);
-        x_hi = std::max(x_hi, x);
-      }
-      q_lo = g_.index(K - 1, x_lo);  // index is monotonic in x, so these bound every point's
-      q_hi = g_.index(K - 1, x_hi);
+  // g's last axis's cells narrowed to those from the lowest point's to the highest's,
+  // from the shares' extents (the cell of each point is the one the whole box's grid
+  // gives it, so the binned order is that grid's).
+  static void narrow_last_axis(Geometry& g, std::span<const Share> team) {
+    g.first_last = 0;
+    g.n[K - 1] = g.full_last;
+    bool any = false;
+    double x_lo = 0, x_hi = 0;
+    for (const Share& sh : team) {
+      if (sh.empty) continue;
+      x_lo = any ? std::min(x_lo, sh.x_lo) : sh.x_lo;
+      x_hi = any ? std::max(x_hi, sh.x_hi) : sh.x_hi;
+      any = true;
     }
-    g_.first_last = q_lo;
-    g_.n[K - 1] = q_hi - q_lo + 1;
-    cells_ = count_cells();
+    int q_lo = 0, q_hi = 0;
+    if (any) {
+      q_lo = g.index(K - 1, x_lo);  // index is monotonic in x, so these bound every point's
+      q_hi = g.index(K - 1, x_hi);
+    }
+    g.first_last = q_lo;
+    g.n[K - 1] = q_hi - q_lo + 1;
   }
 
   Geometry g_;
@@ -254,7 +332,7 @@ class CellGrid {
   std::vector<std::uint32_t> column_nbrs_;    // per column: its neighbour columns (kColumns slots)
   std::vector<std::uint8_t> column_nbr_count_;  // per column: how many of its slots are used
   std::vector<std::uint32_t> top_;   // per cell: its largest point index (0: empty)
-  std::vector<std::uint32_t> fill_;  // bin's scratch: each cell's next free slot
+  std::vector<Share> shares_;        // the bin's scratch, one per thread
 };
 
 }  // namespace granseg

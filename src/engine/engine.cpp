@@ -659,7 +659,6 @@ template <int D>
 void Engine<D>::rebuild_grain_lists() {
   auto& s = state_;
   const std::size_t n = s.size();
-  grain_grid_.bin(n, [&](std::size_t i) { return s.pos[i]; });
   grain_ref_ = s.pos;
   for (int a = 0; a < 3; ++a) drift_centre_[a] = drift_centre_prev_[a] = 0;
   if (n > kOwnerMask)
@@ -679,8 +678,15 @@ void Engine<D>::rebuild_grain_lists() {
   scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   slots_.resize(n);
   scan_owners_.resize(scan_rows_.size());
+  grain_grid_.prepare_bin(n, std::max(1, omp_get_max_threads()));
   on_threads([&] {
     const std::int64_t nn = static_cast<std::int64_t>(n);
+    {
+      // Each thread bins the grains it drifted last (their positions in its cache).
+      const auto [lo, hi] = this_threads_share(nn);
+      grain_grid_.bin_share(omp_get_thread_num(), omp_get_num_threads(), static_cast<std::size_t>(lo), static_cast<std::size_t>(hi),
+                            [&](std::size_t i) { return s.pos[i]; }, [] { threads_barrier(); });
+    }
     const auto grid = grain_grid_.view();
     const Vec<D>* const pos = s.pos.data();
     const double* const diam = s.diameter.data();
