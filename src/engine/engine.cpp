@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -626,7 +627,10 @@ bool Engine<D>::lists_still_complete() const {
   const double cf = cutoff_factor(p_.law);
   const auto grid = grain_grid_.view();
   const std::uint32_t* const items = grain_grid_.items();
-  bool complete = true;
+  // Shared by the threads, fast grain f to thread f mod T (1.6% of a two-thread saw2d
+  // run's time on one). Any thread that finds a missing pair says so, and the others
+  // stop at their next grain: the answer is the same.
+  std::atomic<bool> missing{false};
   with_min_image(p_.container, [&](const auto sep) {
     // Whether pair (a, b), in range now, is listed (row min(a, b) is sorted).
     auto listed = [&](std::uint32_t a, std::uint32_t b) {
@@ -639,20 +643,26 @@ bool Engine<D>::lists_still_complete() const {
       const double sigma = 0.5 * (s.diameter[a] + s.diameter[b]);
       return norm2(sep(s.pos[a], s.pos[b])) < range_squared(cf, sigma);
     };
-    for (std::size_t f = 0; f < fast_.size() && complete; ++f) {
-      const std::uint32_t i = fast_[f];
-      for (const auto& run : grid.runs_around(s.pos[i] - fast_centre_)) {
-        if (!complete) break;
-        for (std::uint32_t k = grid.slot_begin(run); k < grid.slot_end(run); ++k) {
-          const std::uint32_t j = items[k];
-          if (j != i && in_range(i, j) && !listed(i, j)) { complete = false; break; }
+    on_threads([&] {
+      const auto team = static_cast<std::size_t>(omp_get_num_threads());
+      bool complete = true;
+      for (auto f = static_cast<std::size_t>(omp_get_thread_num()); f < fast_.size() && complete; f += team) {
+        const std::uint32_t i = fast_[f];
+        for (const auto& run : grid.runs_around(s.pos[i] - fast_centre_)) {
+          if (!complete) break;
+          for (std::uint32_t k = grid.slot_begin(run); k < grid.slot_end(run); ++k) {
+            const std::uint32_t j = items[k];
+            if (j != i && in_range(i, j) && !listed(i, j)) { complete = false; break; }
+          }
         }
+        for (std::size_t g = f + 1; g < fast_.size() && complete; ++g)
+          if (in_range(i, fast_[g]) && !listed(i, fast_[g])) complete = false;
+        if (!complete) missing.store(true, std::memory_order_relaxed);
+        else complete = !missing.load(std::memory_order_relaxed);
       }
-      for (std::size_t g = f + 1; g < fast_.size() && complete; ++g)
-        if (in_range(i, fast_[g]) && !listed(i, fast_[g])) complete = false;
-    }
+    });
   });
-  return complete;
+  return !missing.load();
 }
 
 template <int D>
@@ -675,18 +685,19 @@ void Engine<D>::rebuild_grain_lists() {
   const std::size_t blocks = block_start_.size() - 1;
   cross_slot_.resize(n);  // the scan's crossing counts, then the crossing tails' first slots
   grain_start_.assign(n + 1, 0);
-  scan_rows_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  cross_index_.resize(n + 1);
+  scan_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   slots_.resize(n);
-  scan_owners_.resize(scan_rows_.size());
   grain_grid_.prepare_bin(n, std::max(1, omp_get_max_threads()));
   on_threads([&] {
     const std::int64_t nn = static_cast<std::int64_t>(n);
-    {
-      // Each thread bins the grains it drifted last (their positions in its cache).
-      const auto [lo, hi] = this_threads_share(nn);
-      grain_grid_.bin_share(omp_get_thread_num(), omp_get_num_threads(), static_cast<std::size_t>(lo), static_cast<std::size_t>(hi),
-                            [&](std::size_t i) { return s.pos[i]; }, [] { threads_barrier(); });
-    }
+    // Each thread scans a stretch in proportion to its measured speed (the rows are the
+    // same for any stretches), and bins the same stretch first: the grains it drifted
+    // last, their positions in its cache.
+    const auto [lo, hi] = this_threads_share(nn);
+    grain_grid_.bin_share(omp_get_thread_num(), omp_get_num_threads(), static_cast<std::size_t>(lo),
+                          static_cast<std::size_t>(hi), [&](std::size_t i) { return s.pos[i]; },
+                          [] { threads_barrier(); });
     const auto grid = grain_grid_.view();
     const Vec<D>* const pos = s.pos.data();
     const double* const diam = s.diameter.data();
@@ -708,14 +719,12 @@ void Engine<D>::rebuild_grain_lists() {
     // of vector headers); their capacity is kept for the next build. mine holds the
     // rows, its_owners each slot's row (see grain_owner_).
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
     std::vector<std::uint32_t> mine, its_owners;
-    mine.swap(scan_rows_[me]);
-    its_owners.swap(scan_owners_[me]);
+    mine.swap(scan_[me].rows);
+    its_owners.swap(scan_[me].owners);
     std::size_t used = 0;  // mine's size is its capacity; its first `used` entries are rows
-    std::int64_t first_row = -1;
-    // Each thread scans a stretch in proportion to its measured speed (the rows are the
-    // same for any stretches).
-    const auto [lo, hi] = this_threads_share(nn);
+    std::uint32_t crossing_here = 0, longest = 0;
     std::uint32_t* const crossing = cross_slot_.data();
     const std::uint32_t* const block_start = block_start_.data();
     // The block of row lo (the stretches are the blocks unless the team is smaller).
@@ -724,7 +733,6 @@ void Engine<D>::rebuild_grain_lists() {
         block_start_.begin()) - 1;
     for (std::int64_t ii = lo; ii < hi; ++ii) {
       const auto i = static_cast<std::uint32_t>(ii);
-      if (first_row < 0) first_row = ii;
       while (blk + 1 < blocks && i >= block_start[blk + 1]) ++blk;
       const std::uint32_t block_hi = block_start[blk + 1];
       const std::size_t row = used;
@@ -755,6 +763,7 @@ void Engine<D>::rebuild_grain_lists() {
       std::size_t own = count;  // the row's partners in its own block
       while (own > 0 && out[own - 1] >= block_hi) --own;
       crossing[i] = static_cast<std::uint32_t>(count - own);
+      crossing_here += crossing[i];
       // The slots' row, eight at a time (one store; the next row writes over the rest).
       std::uint32_t* const owner_out = its_owners.data() + row;
       for (std::size_t k = 0; k < count; k += kCandidateSlack)
@@ -762,39 +771,51 @@ void Engine<D>::rebuild_grain_lists() {
       for (std::size_t k = own; k < count; ++k) owner_out[k] |= kCrossing;
       used = row + count;
       start[i + 1] = static_cast<std::uint32_t>(count);
+      longest = std::max(longest, static_cast<std::uint32_t>(count));
     }
+    scan_[me].pairs = static_cast<std::uint32_t>(used);
+    scan_[me].crossing = crossing_here;
+    scan_[me].longest = longest;
     threads_barrier();
-    if (omp_get_thread_num() == 0) {
-      std::uint32_t longest = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        longest = std::max(longest, start[i + 1]);
-        start[i + 1] += start[i];
+    // The rows' places (each thread its own stretch's, after the earlier stretches'),
+    // and the crossing pairs' places in pair_force_.
+    std::uint32_t at = 0, x_at = 0;
+    for (std::size_t u = 0; u < me; ++u) at += scan_[u].pairs, x_at += scan_[u].crossing;
+    if (me == 0) {
+      std::uint32_t pairs = 0, crossing_pairs = 0, longest_row = 0;
+      for (std::size_t u = 0; u < team; ++u) {
+        pairs += scan_[u].pairs;
+        crossing_pairs += scan_[u].crossing;
+        longest_row = std::max(longest_row, scan_[u].longest);
       }
-      max_row_ = longest;
-      grain_nbr_.resize(start[n]);
-      grain_owner_.resize(start[n]);
+      max_row_ = longest_row;
+      grain_nbr_.resize(pairs);
+      grain_owner_.resize(pairs);
+      lower_cross_.resize(crossing_pairs);
+      cross_index_[n] = crossing_pairs;
+    }
+    const std::uint32_t first_slot = at;
+    for (std::int64_t ii = lo; ii < hi; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      at += start[i + 1];
+      start[i + 1] = at;
     }
     threads_barrier();
-    if (first_row >= 0) {
-      const auto at = static_cast<std::ptrdiff_t>(start[static_cast<std::size_t>(first_row)]);
-      std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used), grain_nbr_.begin() + at);
-      std::copy(its_owners.begin(), its_owners.begin() + static_cast<std::ptrdiff_t>(used), grain_owner_.begin() + at);
+    std::copy(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(used), grain_nbr_.begin() + first_slot);
+    std::copy(its_owners.begin(), its_owners.begin() + static_cast<std::ptrdiff_t>(used),
+              grain_owner_.begin() + first_slot);
+    // The pairs that cross from one block into a later one (few: those near the blocks'
+    // ends), seen from both partners.
+    for (std::int64_t ii = lo; ii < hi; ++ii) {
+      const auto i = static_cast<std::uint32_t>(ii);
+      const std::uint32_t p = start[i + 1] - crossing[i];
+      crossing[i] = p;
+      cross_index_[i] = x_at;
+      for (std::uint32_t q = p; q < start[i + 1]; ++q, ++x_at) lower_cross_[x_at] = {grain_nbr_[q], x_at, i};
     }
-    mine.swap(scan_rows_[me]);
-    its_owners.swap(scan_owners_[me]);
+    mine.swap(scan_[me].rows);
+    its_owners.swap(scan_[me].owners);
   });
-  // The pairs that cross from one block into a later one (few: those near the blocks'
-  // ends), seen from both partners.
-  cross_index_.resize(n + 1);
-  cross_index_[0] = 0;
-  lower_cross_.clear();
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t p = grain_start_[i + 1] - cross_slot_[i];
-    cross_slot_[i] = p;
-    cross_index_[i + 1] = cross_index_[i] + (grain_start_[i + 1] - p);
-    for (std::uint32_t q = p; q < grain_start_[i + 1]; ++q)
-      lower_cross_.push_back({grain_nbr_[q], cross_index_[i] + (q - p), i});
-  }
   // By higher partner, then by lower partner (q ascends with it).
   std::sort(lower_cross_.begin(), lower_cross_.end(),
             [](const LowerCross& x, const LowerCross& y) { return x.j != y.j ? x.j < y.j : x.q < y.q; });
@@ -992,6 +1013,9 @@ void Engine<D>::forces() {
     constexpr bool Tr = decltype(transverse)::value;
     const auto drift_in = drift_of(sep_in);
     on_threads([&] {
+      // The thread's time for its whole part (the crossing pairs it computes included),
+      // which the next build's block sizes even out.
+      const auto part_t0 = Clock::now();
       const auto law = law_in;
       const auto map = map_in;
       const auto sep = sep_in;
@@ -1118,7 +1142,6 @@ void Engine<D>::forces() {
         }
         ready[b].sweep.store(sweep, std::memory_order_release);
       }
-      const auto sweep_t0 = Clock::now();  // this thread's own work from here on
       for (int b = t; b < blocks; b += nthreads) {
         const std::uint32_t block_lo = block_start[b], block_hi = block_start[b + 1];
         // The block's first row with crossing pairs (block_hi if none: rows before it hold
@@ -1272,7 +1295,7 @@ void Engine<D>::forces() {
       if constexpr (Drifting) drift_tally_[static_cast<std::size_t>(t)] = tally;
       worst_[static_cast<std::size_t>(t)] = worst;
       if (nthreads > 1 && static_cast<std::size_t>(t) < sweep_clock_.size())
-        sweep_clock_[static_cast<std::size_t>(t)].seconds += seconds_since(sweep_t0);
+        sweep_clock_[static_cast<std::size_t>(t)].seconds += seconds_since(part_t0);
     });
   };
   with_min_image(box, [&](const auto sep) {

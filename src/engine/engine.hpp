@@ -155,7 +155,13 @@ class Engine {
   std::vector<std::uint32_t> grain_owner_;
   static constexpr std::uint32_t kCrossing = kSlotCrossing, kOwnerMask = kSlotOwnerMask;
   std::size_t max_row_ = 0;  // the longest row
-  std::vector<std::vector<std::uint32_t>> scan_rows_, scan_owners_;  // per thread: its rows during a build
+  // Per thread, during a build: its rows (and each slot's row, as in grain_owner_), and
+  // their totals; the buffers' capacity is kept for the next build.
+  struct alignas(64) ScanBuffer {
+    std::vector<std::uint32_t> rows, owners;
+    std::uint32_t pairs = 0, crossing = 0, longest = 0;
+  };
+  std::vector<ScanBuffer> scan_;
   SlotColumns<D> slots_;  // the grains in the grid's binned order, during a build
   // The force sweep's blocks, fixed at each list build: block b holds grains
   // block_start_[b] .. block_start_[b + 1] - 1.
