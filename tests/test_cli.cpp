@@ -248,4 +248,23 @@ TEST(Cli, InitialFiles) {
   EXPECT_EQ(slurp(prev / "series.csv"), series);
 }
 
+
+// bench --rounds: the thread counts take turns on one engine, each round's steps split
+// evenly, and the round-by-round speed ratio is printed; no rounds at all is bad input.
+TEST(Cli, BenchRoundsInterleaveTheThreadCounts) {
+  const auto args = tiny({"bench", "--steps", "60", "--warmup", "40", "--threads", "1", "2", "--rounds", "3"});
+  const Proc p = granseg(args);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_TRUE(std::regex_search(p.out, std::regex("saw2d +threads=1 grains=[0-9]+ steps=60: "))) << p.out;
+  EXPECT_TRUE(std::regex_search(p.out, std::regex("saw2d +threads=2 grains=[0-9]+ steps=60: "))) << p.out;
+  EXPECT_TRUE(std::regex_search(
+      p.out, std::regex(R"(speed of 2 threads over 1 thread, round by round \(3 rounds\): median [0-9.]+x, range [0-9.]+x - [0-9.]+x)")))
+      << p.out;
+  auto zero = tiny({"bench", "--steps", "60", "--warmup", "40", "--threads", "1", "2", "--rounds", "0"});
+  const Proc bad = granseg(zero);
+  EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
+  EXPECT_TRUE(one_line(bad.err)) << bad.err;
+  EXPECT_NE(bad.err.find("--rounds"), std::string::npos) << bad.err;
+}
+
 }  // namespace

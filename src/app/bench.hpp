@@ -13,6 +13,7 @@ struct BenchResult {
   std::int64_t steps = 0;
   double seconds = 0, ns_per_particle_step = 0;
   double forces = 0, neighbours = 0, integrate = 0;  // shares of the wall time
+  std::int64_t rebuilds = 0, base_rebuilds = 0;  // list builds in the timed steps
   double rebuild_interval = 0, base_rebuild_interval = 0;
   double rss_mib = 0;
   double pairs_per_grain = 0, base_pairs_per_grain = 0;
@@ -24,6 +25,21 @@ std::vector<std::string> bench_system_sets(const std::string& system);
 
 BenchResult run_bench(const std::string& system, const std::vector<std::string>& sets, int threads,
                       std::int64_t steps, std::int64_t warmup_steps);
+
+// Thread counts measured in turn on one warmed-up engine: `rounds` rounds, each running
+// steps / rounds timed steps at every count in the given order. On a shared machine whose
+// speed drifts by 15% within minutes, separate runs for each count compare two moments;
+// interleaved rounds compare each round's counts at (almost) one moment.
+struct InterleavedBench {
+  std::vector<BenchResult> results;              // per thread count, over all rounds
+  std::vector<std::vector<double>> round_seconds;  // [count][round]
+};
+InterleavedBench run_bench_interleaved(const std::string& system, const std::vector<std::string>& sets,
+                                       const std::vector<int>& threads, std::int64_t steps,
+                                       std::int64_t warmup_steps, int rounds);
+// Per thread count after the first: the median and range over the rounds of the first
+// count's time over its time, one line each.
+std::string format_round_ratios(const InterleavedBench& b);
 
 std::string format_bench_json(const BenchResult& r);
 std::string format_bench_text(const BenchResult& r);

@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "app/bench.hpp"
@@ -33,48 +34,121 @@ double peak_rss_mib() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
+// Runs `steps` timed steps on `threads` threads and adds them to r (seconds, steps, list
+// builds and the engine's breakdown, in seconds until finish() makes it shares); returns
+// their wall seconds.
 template <int D>
-BenchResult bench_one(const Config& cfg, const std::string& system, int threads, std::int64_t steps,
-                      std::int64_t warmup) {
+double time_steps(Engine<D>& engine, int threads, std::int64_t steps, BenchResult& r) {
   set_threads(threads);
-  auto params = make_engine_params<D>(cfg);
-  State<D> s = make_initial_state<D>(cfg, params);
-  Engine<D> engine(std::move(params), std::move(s));
-  engine.advance(warmup);  // settling and the first driven cycles
   engine.reset_timings();
   const auto t0 = std::chrono::steady_clock::now();
   engine.advance(steps);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& t = engine.timings();
-  BenchResult r;
-  r.system = system;
   r.threads = threads;
+  r.steps += steps;
+  r.seconds += wall;
+  r.forces += t.forces;
+  r.neighbours += t.neighbours;
+  r.integrate += t.integrate;
+  r.rebuilds += t.grain_rebuilds;
+  r.base_rebuilds += t.base_rebuilds;
+  return wall;
+}
+
+template <int D>
+void finish(const Engine<D>& engine, const std::string& system, BenchResult& r) {
+  r.system = system;
   r.grains = engine.state().size();
-  r.steps = steps;
-  r.seconds = wall;
-  r.ns_per_particle_step = wall * 1e9 / (static_cast<double>(steps) * static_cast<double>(r.grains));
-  r.forces = t.forces / wall;
-  r.neighbours = t.neighbours / wall;
-  r.integrate = t.integrate / wall;
-  r.rebuild_interval = t.grain_rebuilds > 0 ? static_cast<double>(steps) / static_cast<double>(t.grain_rebuilds) : 0;
-  r.base_rebuild_interval = t.base_rebuilds > 0 ? static_cast<double>(steps) / static_cast<double>(t.base_rebuilds) : 0;
+  const double steps = static_cast<double>(r.steps);
+  r.ns_per_particle_step = r.seconds * 1e9 / (steps * static_cast<double>(r.grains));
+  r.forces /= r.seconds;
+  r.neighbours /= r.seconds;
+  r.integrate /= r.seconds;
+  r.rebuild_interval = r.rebuilds > 0 ? steps / static_cast<double>(r.rebuilds) : 0;
+  r.base_rebuild_interval = r.base_rebuilds > 0 ? steps / static_cast<double>(r.base_rebuilds) : 0;
   r.rss_mib = peak_rss_mib();
   std::tie(r.pairs_per_grain, r.base_pairs_per_grain) = engine.list_sizes();
+}
+
+template <int D>
+Engine<D> warmed_engine(const Config& cfg, int threads, std::int64_t warmup) {
+  set_threads(threads);
+  auto params = make_engine_params<D>(cfg);
+  State<D> s = make_initial_state<D>(cfg, params);
+  Engine<D> engine(std::move(params), std::move(s));
+  engine.advance(warmup);  // settling and the first driven cycles
+  return engine;
+}
+
+template <int D>
+BenchResult bench_one(const Config& cfg, const std::string& system, int threads, std::int64_t steps,
+                      std::int64_t warmup) {
+  Engine<D> engine = warmed_engine<D>(cfg, threads, warmup);
+  BenchResult r;
+  time_steps(engine, threads, steps, r);
+  finish(engine, system, r);
   return r;
+}
+
+template <int D>
+InterleavedBench bench_interleaved(const Config& cfg, const std::string& system, const std::vector<int>& threads,
+                                   std::int64_t steps, std::int64_t warmup, int rounds) {
+  Engine<D> engine = warmed_engine<D>(cfg, threads.front(), warmup);
+  InterleavedBench out;
+  out.results.resize(threads.size());
+  out.round_seconds.assign(threads.size(), std::vector<double>(static_cast<std::size_t>(rounds)));
+  const std::int64_t per_round = std::max<std::int64_t>(1, steps / rounds);
+  for (int k = 0; k < rounds; ++k)
+    for (std::size_t c = 0; c < threads.size(); ++c)
+      out.round_seconds[c][static_cast<std::size_t>(k)] = time_steps(engine, threads[c], per_round, out.results[c]);
+  for (auto& r : out.results) finish(engine, system, r);
+  return out;
+}
+
+Config bench_config(const std::string& system, const std::vector<std::string>& sets, std::int64_t warmup_steps) {
+  std::vector<std::string> all = bench_system_sets(system);
+  all.insert(all.end(), sets.begin(), sets.end());
+  Config cfg = parse_config_string("", all, "bench");
+  const std::int64_t settle = warmup_steps / 2;  // the warm-up settles the bed first
+  cfg.run.settle_cycles = static_cast<double>(settle) * cfg.run.dt * cfg.base.frequency;
+  return cfg;
 }
 
 }  // namespace
 
 BenchResult run_bench(const std::string& system, const std::vector<std::string>& sets, int threads,
                       std::int64_t steps, std::int64_t warmup_steps) {
-  std::vector<std::string> all = bench_system_sets(system);
-  all.insert(all.end(), sets.begin(), sets.end());
-  Config cfg = parse_config_string("", all, "bench");
-  cfg.run.settle_cycles = 0;  // the warm-up below settles the bed
-  const std::int64_t settle = warmup_steps / 2;
-  cfg.run.settle_cycles = static_cast<double>(settle) * cfg.run.dt * cfg.base.frequency;
+  const Config cfg = bench_config(system, sets, warmup_steps);
   if (cfg.system.dimension == 2) return bench_one<2>(cfg, system, threads, steps, warmup_steps);
   return bench_one<3>(cfg, system, threads, steps, warmup_steps);
+}
+
+InterleavedBench run_bench_interleaved(const std::string& system, const std::vector<std::string>& sets,
+                                       const std::vector<int>& threads, std::int64_t steps,
+                                       std::int64_t warmup_steps, int rounds) {
+  if (threads.empty()) throw InputError("bench: no thread counts to interleave");
+  if (rounds < 1) throw InputError(fmt::format("bench: --rounds must be at least 1 (got {})", rounds));
+  const Config cfg = bench_config(system, sets, warmup_steps);
+  if (cfg.system.dimension == 2) return bench_interleaved<2>(cfg, system, threads, steps, warmup_steps, rounds);
+  return bench_interleaved<3>(cfg, system, threads, steps, warmup_steps, rounds);
+}
+
+std::string format_round_ratios(const InterleavedBench& b) {
+  std::string out;
+  const auto& first = b.round_seconds.front();
+  for (std::size_t c = 1; c < b.results.size(); ++c) {
+    std::vector<double> ratio(first.size());
+    for (std::size_t k = 0; k < first.size(); ++k) ratio[k] = first[k] / b.round_seconds[c][k];
+    std::sort(ratio.begin(), ratio.end());
+    const std::size_t m = ratio.size();
+    const double median = m % 2 ? ratio[m / 2] : 0.5 * (ratio[m / 2 - 1] + ratio[m / 2]);
+    out += fmt::format("{}speed of {} threads over {} thread{}, round by round ({} rounds): median {:.3f}x, "
+                       "range {:.3f}x - {:.3f}x",
+                       out.empty() ? "" : "\n", b.results[c].threads, b.results[0].threads,
+                       b.results[0].threads == 1 ? "" : "s", m, median, ratio.front(), ratio.back());
+  }
+  return out;
 }
 
 std::string format_bench_json(const BenchResult& r) {

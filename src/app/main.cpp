@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
   std::string system = "saw2d";
   std::vector<int> bench_threads;
   std::int64_t bench_steps = 5000, bench_warmup = 4000;
+  int bench_rounds = 1;
   bool json = false;
   auto* bench = app.add_subcommand("bench", "ns per particle-step on a standard system (saw2d, cyl3d)");
   bench->add_option("--system", system, "saw2d (the Fig. 2 system) or cyl3d (3D grooved cylinder)");
@@ -114,6 +115,10 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", bench_steps, "timed steps (after the warm-up)");
   bench->add_option("--warmup", bench_warmup, "untimed steps first (half settling, half driven)");
   bench->add_option("--set", sets, "override a config key: KEY=VALUE");
+  bench->add_option("--rounds", bench_rounds,
+                    "above 1: the thread counts take turns on one engine, steps/rounds steps each a round, "
+                    "and the speed ratios are given round by round (for machines whose speed drifts)")
+      ->check(CLI::Range(1, 100000));
   bench->add_flag("--json", json, "one JSON object per measurement");
 
   try {
@@ -162,10 +167,17 @@ int main(int argc, char** argv) {
         bench_threads.push_back(1);
         if (set_threads(0) > 1) bench_threads.push_back(set_threads(0));
       }
-      for (int t : bench_threads) {
-        const BenchResult r = run_bench(system, sets, t, bench_steps, bench_warmup);
-        fmt::print("{}\n", json ? format_bench_json(r) : format_bench_text(r));
-        std::fflush(stdout);
+      if (bench_rounds > 1) {
+        const InterleavedBench b =
+            run_bench_interleaved(system, sets, bench_threads, bench_steps, bench_warmup, bench_rounds);
+        for (const auto& r : b.results) fmt::print("{}\n", json ? format_bench_json(r) : format_bench_text(r));
+        if (!json && b.results.size() > 1) fmt::print("{}\n", format_round_ratios(b));
+      } else {
+        for (int t : bench_threads) {
+          const BenchResult r = run_bench(system, sets, t, bench_steps, bench_warmup);
+          fmt::print("{}\n", json ? format_bench_json(r) : format_bench_text(r));
+          std::fflush(stdout);
+        }
       }
     } else if (*ensemble) {
       run_ensemble(config, sets, runs, jobs, out.empty() ? fs::path("runs/ensemble") : fs::path(out), quiet, threads);
