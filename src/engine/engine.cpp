@@ -171,6 +171,13 @@ inline void threads_barrier() {
   }
 }
 
+// A position in the base's frame (the base zb higher).
+template <int D>
+Vec<D> base_frame(Vec<D> r, double zb) {
+  r[D - 1] -= zb;
+  return r;
+}
+
 // Sorts a list row: rows hold a few entries, for which an insertion sort inline beats
 // a call to std::sort (the same result: the entries are distinct).
 inline void sort_row(std::uint32_t* first, std::uint32_t* last) {
@@ -669,7 +676,7 @@ template <int D>
 void Engine<D>::rebuild_grain_lists() {
   auto& s = state_;
   const std::size_t n = s.size();
-  grain_ref_ = s.pos;
+  grain_ref_.resize(n);
   for (int a = 0; a < 3; ++a) drift_centre_[a] = drift_centre_prev_[a] = 0;
   if (n > kOwnerMask)
     throw InputError(fmt::format("{} grains: the neighbour lists take at most {} grains", n, kOwnerMask));
@@ -684,7 +691,8 @@ void Engine<D>::rebuild_grain_lists() {
   size_blocks();
   const std::size_t blocks = block_start_.size() - 1;
   cross_slot_.resize(n);  // the scan's crossing counts, then the crossing tails' first slots
-  grain_start_.assign(n + 1, 0);
+  grain_start_.resize(n + 1);  // the scan writes every row's count after the first entry
+  grain_start_[0] = 0;
   cross_index_.resize(n + 1);
   scan_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
   slots_.resize(n);
@@ -695,6 +703,7 @@ void Engine<D>::rebuild_grain_lists() {
     // same for any stretches), and bins the same stretch first: the grains it drifted
     // last, their positions in its cache.
     const auto [lo, hi] = this_threads_share(nn);
+    std::copy(s.pos.begin() + lo, s.pos.begin() + hi, grain_ref_.begin() + lo);
     grain_grid_.bin_share(omp_get_thread_num(), omp_get_num_threads(), static_cast<std::size_t>(lo),
                           static_cast<std::size_t>(hi), [&](std::size_t i) { return s.pos[i]; },
                           [] { threads_barrier(); });
@@ -888,31 +897,41 @@ void Engine<D>::rebuild_base_lists() {
   auto& s = state_;
   const std::size_t n = s.size();
   const double zb = base_offset();
-  base_ref_ = s.pos;
-  for (auto& r : base_ref_) r[D - 1] -= zb;
-  base_start_.assign(n + 1, 0);
+  const std::int64_t nn = static_cast<std::int64_t>(n);
+  base_ref_.resize(n);
+  base_start_.resize(n + 1);
+  base_start_[0] = 0;
   // Base grains never move in the base frame, so a grain's list stays complete until
   // the grain itself has moved a full skin (not half, as for two moving grains); a
   // grain above the base's reach may move that much further. Stored as 1 / slack^2.
-  base_inv_slack2_.assign(n, 0.0);
-  if (p_.base.size() == 0) return;
+  base_inv_slack2_.resize(n);
+  if (p_.base.size() == 0) {
+    std::fill(base_start_.begin(), base_start_.end(), 0u);
+    std::fill(base_inv_slack2_.begin(), base_inv_slack2_.end(), 0.0);
+    for (std::size_t i = 0; i < n; ++i) base_ref_[i] = base_frame(s.pos[i], zb);
+    return;
+  }
   const double cf = cutoff_factor(p_.law);
   const double top = p_.base.top();
+  base_tally_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  // Each thread its share of the grains, here and in the compression below (everything
+  // per grain is done by the thread whose share it is in, no pass of one thread over all).
   while (true) {
     const auto cap = static_cast<std::size_t>(base_cap_);
     base_scratch_.resize(n * cap);
-    int overflow = 0;
-    const std::int64_t nn = static_cast<std::int64_t>(n);
+    std::atomic<bool> overflow{false};
     auto build = [&](const auto& map) {
       on_threads([&] {
       const auto [lo, hi] = this_threads_share(nn);
-      int over = 0;
+      bool over = false;
+      std::uint32_t rows = 0, pairs = 0;
       std::vector<std::uint32_t> found;  // a row's candidates
       const double* const base_s = p_.base.s.data();
       const double* const base_z = p_.base.z.data();
       const auto bgrid = base_grid_.view();
       for (std::int64_t ii = lo; ii < hi; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
+        base_ref_[i] = base_frame(s.pos[i], zb);
         const double reach = cf * 0.5 * (s.diameter[i] + p_.base.diameter) + p_.skin;
         const Vec<2> q = map.profile(s.pos[i], zb);
         const double slack = p_.skin + std::max(0.0, q[1] - (top + reach));
@@ -934,7 +953,7 @@ void Engine<D>::rebuild_base_lists() {
             }
           }
           if (count > cap) {
-            over = 1;
+            over = true;
             count = 0;
           }
           std::uint32_t* row = base_scratch_.data() + i * cap;
@@ -942,35 +961,38 @@ void Engine<D>::rebuild_base_lists() {
           sort_row(row, row + count);
         }
         base_start_[i + 1] = count;
+        rows += count > 0 ? 1 : 0;
+        pairs += count;
       }
-      if (over) {
-#pragma omp atomic write
-        overflow = 1;
-      }
+      base_tally_[static_cast<std::size_t>(omp_get_thread_num())] = {rows, pairs};
+      if (over) overflow.store(true, std::memory_order_relaxed);
       });
     };
     if (p_.mapping == BaseMapping::radial) build(RadialMap<D>{});
     else build(PlanarMap<D>{p_.base_period});
-    if (!overflow) break;
+    if (!overflow.load()) break;
     base_cap_ *= 2;
   }
   // Compressed: the rows of consecutive grains next to each other (the force sweep reads
   // them in order; rows at a fixed stride, mostly empty, cost a cache miss each in a
   // large bed: 13% of a 10^5-grain sweep's samples sat on that load).
-  base_rows_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (base_start_[i + 1] > 0) base_rows_.push_back(static_cast<std::uint32_t>(i));
-    base_start_[i + 1] += base_start_[i];
-  }
-  base_nbr_.resize(base_start_[n]);
+  std::uint32_t rows = 0, pairs = 0;
+  for (const auto& t : base_tally_) rows += t.rows, pairs += t.pairs;
+  base_rows_.resize(rows);
+  base_nbr_.resize(pairs);
   const auto cap = static_cast<std::size_t>(base_cap_);
-  const std::int64_t nn = static_cast<std::int64_t>(n);
   on_threads([&] {
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    std::uint32_t row_at = 0, at = 0;  // after the earlier shares' rows and pairs
+    for (std::size_t u = 0; u < me; ++u) row_at += base_tally_[u].rows, at += base_tally_[u].pairs;
     for (auto [ii, ii_end] = this_threads_share(nn); ii < ii_end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
+      const std::uint32_t count = base_start_[i + 1];
+      if (count > 0) base_rows_[row_at++] = static_cast<std::uint32_t>(i);
       std::copy(base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap),
-                base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap + (base_start_[i + 1] - base_start_[i])),
-                base_nbr_.begin() + base_start_[i]);
+                base_scratch_.begin() + static_cast<std::ptrdiff_t>(i * cap + count), base_nbr_.begin() + at);
+      at += count;
+      base_start_[i + 1] = at;
     }
   });
   ++timings_.base_rebuilds;

@@ -245,6 +245,8 @@ class Engine {
   // .. base_start_[i + 1] - 1] (built at a fixed width in base_scratch_ first).
   std::vector<std::uint32_t> base_start_, base_nbr_, base_scratch_;
   std::vector<std::uint32_t> base_rows_;  // the grains with base partners, ascending
+  struct alignas(64) BaseTally { std::uint32_t rows = 0, pairs = 0; };
+  std::vector<BaseTally> base_tally_;  // per thread during a build: its share's rows with partners, and partners
   std::vector<Vec<D>> grain_ref_, base_ref_;            // positions at the last builds
   std::vector<double> base_inv_slack2_;                 // per grain: 1 / (allowed base-frame move)^2
   double grain_drift_ = 0;     // bound on how much closer any pair has come since the build
