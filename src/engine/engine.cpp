@@ -634,9 +634,9 @@ bool Engine<D>::lists_still_complete() const {
   const double cf = cutoff_factor(p_.law);
   const auto grid = grain_grid_.view();
   const std::uint32_t* const items = grain_grid_.items();
-  // Shared by the threads, fast grain f to thread f mod T (1.6% of a two-thread saw2d
-  // run's time on one). Any thread that finds a missing pair says so, and the others
-  // stop at their next grain: the answer is the same.
+  // Shared by the threads, fast grain f to thread f mod T (on one thread it held 1.6% of
+  // a two-thread saw2d run's time). Any thread that finds a missing pair says so, and the
+  // others stop at their next grain: the answer is the same.
   std::atomic<bool> missing{false};
   with_min_image(p_.container, [&](const auto sep) {
     // Whether pair (a, b), in range now, is listed (row min(a, b) is sorted).
@@ -913,7 +913,7 @@ void Engine<D>::rebuild_base_lists() {
   }
   const double cf = cutoff_factor(p_.law);
   const double top = p_.base.top();
-  base_tally_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));
+  base_tally_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), BaseTally{});
   // Each thread its share of the grains, here and in the compression below (everything
   // per grain is done by the thread whose share it is in, no pass of one thread over all).
   while (true) {
