@@ -162,11 +162,11 @@ class CellGrid {
 
   // The same bin shared by `threads` threads, each binning its own share of the points
   // (on saw2d a bin on one thread was 2.6% of a two-thread run's time, the other thread
-  // waiting through it): prepare_bin on one thread first, then
-  // bin_share on every thread t of the `threads` (at most as many as prepared), its share points lo .. hi - 1 (the
-  // shares in thread order, together 0 .. count - 1), barrier() a barrier of all of
-  // them. The result is the one-thread bin's, bit for bit. Returns at a barrier, with
-  // the grid complete.
+  // waiting through it). Call prepare_bin on one thread first, then bin_share on every
+  // thread t of the `threads` (at most as many as prepared) with its share, points
+  // lo .. hi - 1 (the shares in thread order, together 0 .. count - 1), and barrier() a
+  // barrier of all of them. The result is the one-thread bin's, bit for bit. Returns at a
+  // barrier, with the grid complete.
   void prepare_bin(std::size_t count, int threads) {
     cell_.resize(count);
     column_.resize(count);  // kept for runs_of, which would otherwise divide to find it
