@@ -681,8 +681,8 @@ void Engine<D>::rebuild_grain_lists() {
   if (n > kOwnerMask)
     throw InputError(fmt::format("{} grains: the neighbour lists take at most {} grains", n, kOwnerMask));
   const auto& box = p_.container;
-  // Compressed rows: each thread scans its block of grains (schedule(static): one
-  // contiguous block per thread) into its own buffer, then copies it to its place in
+  // Compressed rows: each thread scans its share of the grains (this_threads_share: one
+  // contiguous stretch per thread) into its own buffer, then copies it to its place in
   // grain_nbr_ once the row lengths are known. The rows are the same whatever the
   // thread count, and the arrays stay as small as the lists (fixed-width rows, sized
   // for the fullest one, made the 3D paper bed's pair buffers over 10x larger than needed).
@@ -713,7 +713,7 @@ void Engine<D>::rebuild_grain_lists() {
     std::uint32_t* const start = grain_start_.data();
     // The grains copied into the grid's binned order, so that a run of cells is one
     // stretch of memory.
-    for (auto [k, k_end] = this_threads_share(nn); k < k_end; ++k) {
+    for (std::int64_t k = lo; k < hi; ++k) {  // the same share of the slots
       const std::uint32_t j = grid.items[k];
       for (int a = 0; a < D; ++a) slots_.r[a][static_cast<std::size_t>(k)] = pos[j][a];
       slots_.d[static_cast<std::size_t>(k)] = diam[j];
