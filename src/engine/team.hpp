@@ -60,8 +60,8 @@ class Team {
   // when all have finished it. part must not throw (as in any OpenMP region).
   template <class Part>
   void run(Part& part) {
-    job_ = [](void* p) { (*static_cast<Part*>(p))(); };
-    arg_ = &part;
+    start_.job = [](void* p) { (*static_cast<Part*>(p))(); };
+    start_.arg = &part;
     const std::uint64_t e = ++handed_;
     start_.v.store(e, std::memory_order_release);
     part();
@@ -101,27 +101,32 @@ class Team {
   void serve(int me) {
     for (std::uint64_t e = 1;; ++e) {
       wait_until(start_.v, e);
-      if (stopping_) return;
-      job_(arg_);
+      if (start_.stopping) return;
+      start_.job(start_.arg);
       flags_[static_cast<std::size_t>(me)].done.store(e, std::memory_order_release);
     }
   }
 
   void dismiss() {
-    stopping_ = true;
+    start_.stopping = true;
     start_.v.store(++handed_, std::memory_order_release);
   }
 
   // Each counter on its own cache line: a thread spins on one that only another writes.
-  struct alignas(64) Line { std::atomic<std::uint64_t> v{0}; };
+  // The part to run shares the start counter's line, so a thread that sees the counter
+  // move has the part too (one transfer between cores, not two: on these VMs a transfer
+  // costs 75 - 450 ns, depending on where the host has put the two CPUs).
+  struct alignas(64) Start {
+    std::atomic<std::uint64_t> v{0};
+    void (*job)(void*) = nullptr;  // these written before v is raised, read after
+    void* arg = nullptr;
+    bool stopping = false;
+  };
   struct alignas(64) Flags {
     std::atomic<std::uint64_t> done{0};
     alignas(64) std::atomic<std::uint64_t> arrived{0};
   };
-  Line start_;
-  void (*job_)(void*) = nullptr;  // written before start_ is raised, read after
-  void* arg_ = nullptr;
-  bool stopping_ = false;
+  Start start_;
   std::uint64_t handed_ = 0;  // the leader's count of parts handed out
   std::vector<Flags> flags_;
   static inline thread_local Team* current_ = nullptr;
