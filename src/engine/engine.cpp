@@ -482,9 +482,10 @@ typename Engine<D>::template Drift<Sep> Engine<D>::drift_of(Sep sep) {
 template <int D>
 void Engine<D>::prepare_drift() {
   const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  // Sized here, but each thread blanks its own entries in its part (drift_begin): the
+  // leader writing them would move their cache lines to its core and back.
   fast_per_thread_.resize(threads);
-  for (auto& f : fast_per_thread_) f.grains.clear();
-  drift_tally_.assign(threads, DriftTally{});
+  drift_tally_.resize(threads);
   if (!p_.container.openings.empty()) exit_of_.assign(state_.size(), -1);
   // Any common vector c gives a bound, |d_i - d_j| <= |d_i - c| + |d_j - c|: measured
   // from a guess of the bed's common motion it is tighter than twice the largest
@@ -493,6 +494,18 @@ void Engine<D>::prepare_drift() {
   // seldom one grain). The guess extrapolates the last two steps' box centres; the
   // drift measures from it and lists_still_complete looks its fast grains up with it.
   for (int a = 0; a < D; ++a) fast_centre_[a] = 2.0 * drift_centre_[a] - drift_centre_prev_[a];
+}
+
+// A thread's drift entries blanked by itself as its part starts; thread 0 also blanks
+// those of any threads beyond the team (the combination reads every entry).
+template <int D>
+void Engine<D>::drift_begin(std::size_t t, std::size_t team) {
+  fast_per_thread_[t].grains.clear();
+  if (t != 0) return;
+  for (std::size_t u = team; u < drift_tally_.size(); ++u) {
+    drift_tally_[u] = DriftTally{};
+    fast_per_thread_[u].grains.clear();
+  }
 }
 
 // The drift's measures, combined over the threads (max and min: exact in any order).
@@ -518,10 +531,10 @@ void Engine<D>::finish_drift() {
   double spread2 = 0;
   for (int a = 0; a < D; ++a) spread2 += (all.hi[a] - all.lo[a]) * (all.hi[a] - all.lo[a]);
   grain_drift_ = std::min(2.0 * std::sqrt(all.dc), std::sqrt(spread2));
-  // Grains more than half a skin from the guess (lists_still_complete needs them, in
-  // any order).
-  fast_.clear();
-  for (const auto& f : fast_per_thread_) fast_.insert(fast_.end(), f.grains.begin(), f.grains.end());
+  // Grains more than half a skin from the guess (lists_still_complete reads each
+  // thread's list where it is).
+  fast_count_ = 0;
+  for (const auto& f : fast_per_thread_) fast_count_ += f.grains.size();
   for (int a = 0; a < D; ++a) {
     drift_centre_prev_[a] = drift_centre_[a];
     drift_centre_[a] = 0.5 * (all.lo[a] + all.hi[a]);
@@ -541,6 +554,7 @@ void Engine<D>::kick_and_drift() {
     on_threads([&] {
       const auto drift = drift_in;
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      drift_begin(t, static_cast<std::size_t>(omp_get_num_threads()));
       DriftTally tally;
       std::vector<std::uint32_t>& fast = fast_per_thread_[t].grains;
       // Whole blocks of rows per thread, in ascending order (each thread's share as the
@@ -630,14 +644,16 @@ template <int D>
 bool Engine<D>::lists_still_complete() const {
   const auto& s = state_;
   const std::size_t n = s.size();
-  if (fast_.empty() || fast_.size() > std::max<std::size_t>(64, n / 128)) return fast_.empty();
+  if (fast_count_ == 0 || fast_count_ > std::max<std::size_t>(64, n / 128)) return fast_count_ == 0;
   const double cf = cutoff_factor(p_.law);
   const auto grid = grain_grid_.view();
   const std::uint32_t* const items = grain_grid_.items();
-  // Shared by the threads, fast grain f to thread f mod T (on one thread it held 1.6% of
-  // a two-thread saw2d run's time). Any thread that finds a missing pair says so, and the
-  // others stop at their next grain: the answer is the same.
-  std::atomic<bool> missing{false};
+  // Shared by the threads (on one thread it held 1.6% of a two-thread saw2d run's time),
+  // each taking the lists of the fast grains drifted on its own CPU: their state, and
+  // most of their neighbours', is in its cache. Any thread that finds a missing pair
+  // says so, and the others stop at their next grain: the answer is the same. (The
+  // flag on a line of its own: the others read it at every grain.)
+  struct alignas(64) Flag { std::atomic<bool> v{false}; } missing;
   with_min_image(p_.container, [&](const auto sep) {
     // Whether pair (a, b), in range now, is listed (row min(a, b) is sorted).
     auto listed = [&](std::uint32_t a, std::uint32_t b) {
@@ -652,24 +668,31 @@ bool Engine<D>::lists_still_complete() const {
     };
     on_threads([&] {
       const auto team = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t lists = fast_per_thread_.size();
       bool complete = true;
-      for (auto f = static_cast<std::size_t>(omp_get_thread_num()); f < fast_.size() && complete; f += team) {
-        const std::uint32_t i = fast_[f];
-        for (const auto& run : grid.runs_around(s.pos[i] - fast_centre_)) {
-          if (!complete) break;
-          for (std::uint32_t k = grid.slot_begin(run); k < grid.slot_end(run); ++k) {
-            const std::uint32_t j = items[k];
-            if (j != i && in_range(i, j) && !listed(i, j)) { complete = false; break; }
+      for (auto u = static_cast<std::size_t>(omp_get_thread_num()); u < lists && complete; u += team) {
+        const auto& mine = fast_per_thread_[u].grains;
+        for (std::size_t f = 0; f < mine.size() && complete; ++f) {
+          const std::uint32_t i = mine[f];
+          for (const auto& run : grid.runs_around(s.pos[i] - fast_centre_)) {
+            if (!complete) break;
+            for (std::uint32_t k = grid.slot_begin(run); k < grid.slot_end(run); ++k) {
+              const std::uint32_t j = items[k];
+              if (j != i && in_range(i, j) && !listed(i, j)) { complete = false; break; }
+            }
           }
+          // Pairwise, with the fast grains after it in the lists' order.
+          auto with = [&](std::uint32_t j) { complete = complete && (!in_range(i, j) || listed(i, j)); };
+          for (std::size_t g = f + 1; g < mine.size(); ++g) with(mine[g]);
+          for (std::size_t w = u + 1; w < lists; ++w)
+            for (const std::uint32_t j : fast_per_thread_[w].grains) with(j);
+          if (!complete) missing.v.store(true, std::memory_order_relaxed);
+          else complete = !missing.v.load(std::memory_order_relaxed);
         }
-        for (std::size_t g = f + 1; g < fast_.size() && complete; ++g)
-          if (in_range(i, fast_[g]) && !listed(i, fast_[g])) complete = false;
-        if (!complete) missing.store(true, std::memory_order_relaxed);
-        else complete = !missing.load(std::memory_order_relaxed);
       }
     });
   });
-  return !missing.load();
+  return !missing.v.load();
 }
 
 template <int D>
@@ -1024,7 +1047,7 @@ void Engine<D>::forces() {
         "than the {} one force pass can hold (grain sizes too far apart, or grains crushed together)",
         max_row_, base_cap_, Staged::kCap));
   if constexpr (Drifting) prepare_drift();
-  worst_.assign(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), WorstContact{});
+  worst_.resize(static_cast<std::size_t>(std::max(1, omp_get_max_threads())));  // each thread writes its own
   const std::uint64_t sweep = ++sweep_epoch_;
   // Everything the loops read is private to each thread (the copies and the array
   // pointers below), so no use goes through the closure or OpenMP's shared block.
@@ -1080,6 +1103,9 @@ void Engine<D>::forces() {
       const int nthreads = omp_get_num_threads();
       const int t = omp_get_thread_num();
       DriftTally tally;
+      if constexpr (Drifting) drift_begin(static_cast<std::size_t>(t), static_cast<std::size_t>(nthreads));
+      if (t == 0)
+        for (auto u = static_cast<std::size_t>(nthreads); u < worst_.size(); ++u) worst_[u] = WorstContact{};
       std::vector<std::uint32_t>* const fast = Drifting ? &fast_per_thread_[static_cast<std::size_t>(t)].grains : nullptr;
       // Rows staged together: kChunk, or fewer where their list entries (pairs and base
       // partners: at most that many contacts are staged) would not fit. Each chunk's loops
@@ -1145,7 +1171,17 @@ void Engine<D>::forces() {
       // one thread), computed before any grain moves, by the thread of the higher
       // partner's block; it then says so. The lower partner's thread waits for that only
       // when it reaches its first row with such pairs (at the end of its sweep, normally
-      // long after), not at a barrier of all threads.
+      // long after), not at a barrier of all threads. The lower partners' state was last
+      // written on another core: all of it is asked for first, so that its transfers
+      // overlap (a transfer costs 75 - 450 ns on these VMs; one after another, the 20 or so
+      // pairs of a two-thread saw2d step held that thread 2 - 3 us a step).
+      for (int b = t; b < blocks; b += nthreads)
+        for (std::uint32_t e = lower_block[b]; e < lower_block[b + 1]; ++e) {
+          const std::uint32_t i = lower[e].i;
+          __builtin_prefetch(&pos[i]);
+          __builtin_prefetch(&vel[i]);
+          __builtin_prefetch(&spin[i]);
+        }
       for (int b = t; b < blocks; b += nthreads) {
         for (std::uint32_t e = lower_block[b]; e < lower_block[b + 1]; ++e) {
           const LowerCross x = lower[e];

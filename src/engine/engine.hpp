@@ -112,6 +112,7 @@ class Engine {
   template <class Sep>
   Drift<Sep> drift_of(Sep sep);
   void prepare_drift();
+  void drift_begin(std::size_t t, std::size_t team);
   void finish_drift();
   void kick_and_drift();
   void one_step(bool fuse_next);
@@ -254,13 +255,12 @@ class Engine {
   // centres of the last two steps' displacement boxes): the drift bound measures from it.
   double drift_centre_[3] = {0, 0, 0}, drift_centre_prev_[3] = {0, 0, 0};
   double max_disp2_base_ = 0;  // largest (base-frame displacement / slack)^2
-  // Grains more than half a skin from the guess of the common motion (ascending), and
-  // that guess, from the last drift.
-  std::vector<std::uint32_t> fast_;
-  // Per thread, merged in any order; each on its own cache line (the threads push onto
-  // theirs during the sweep).
+  // Grains more than half a skin from the guess of the common motion, per thread (the
+  // ones it drifted, ascending), their count, and that guess, from the last drift. Each
+  // list on its own cache line (the threads push onto theirs during the sweep).
   struct alignas(64) FastList { std::vector<std::uint32_t> grains; };
   std::vector<FastList> fast_per_thread_;
+  std::size_t fast_count_ = 0;
   Vec<D> fast_centre_{};
   bool lists_valid_ = false;
   double max_overlap_ = 0;
