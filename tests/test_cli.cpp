@@ -1,12 +1,14 @@
 // The command line: help, exit codes for bad arguments and bad config values, and the
 // contract's one clear stderr line naming the key or file.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -265,6 +267,29 @@ TEST(Cli, BenchRoundsInterleaveTheThreadCounts) {
   EXPECT_EQ(bad.code, 2) << bad.out << bad.err;
   EXPECT_TRUE(one_line(bad.err)) << bad.err;
   EXPECT_NE(bad.err.find("--rounds"), std::string::npos) << bad.err;
+}
+
+// Where two threads make a team (two CPUs; the tests' passive waiting lifted for this
+// run), each two-thread run or round has its team hand-off timed first: it is printed,
+// and the round-by-round ratios are split at its median.
+TEST(Cli, BenchTimesTheTeamHandOff) {
+  if (omp_get_num_procs() < 2) GTEST_SKIP() << "one CPU: no team";
+  auto active = [](std::vector<std::string> args) {
+    args = tiny(std::move(args));
+    args.insert(args.begin(), {"OMP_WAIT_POLICY=active", GRANSEG_BINARY});
+    return granseg::testing::run_process("/usr/bin/env", args, 60);
+  };
+  const Proc p = active({"bench", "--steps", "60", "--warmup", "40", "--threads", "1", "2", "--rounds", "3"});
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_TRUE(std::regex_search(p.out, std::regex(R"(threads=2 .*; team hand-off [0-9]+ ns\n)"))) << p.out;
+  EXPECT_FALSE(std::regex_search(p.out, std::regex(R"(threads=1 .*hand-off)"))) << p.out;
+  EXPECT_TRUE(std::regex_search(p.out, std::regex(R"(; team hand-off [0-9]+ - [0-9]+ ns, median [0-9]+: median )"
+                                                  R"(speed-up [0-9.]+x in the [0-9]+ rounds at or under it, )"
+                                                  R"([0-9.]+x in the [0-9]+ over)")))
+      << p.out;
+  const Proc j = active({"bench", "--steps", "20", "--warmup", "20", "--threads", "2", "--json"});
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_TRUE(std::regex_search(j.out, std::regex(R"("threads": 2, .*"hand_off_ns": [1-9][0-9]*\})"))) << j.out;
 }
 
 }  // namespace

@@ -94,6 +94,15 @@ TEST(Team, WhatTheLeaderThrowsComesOut) {
   EXPECT_EQ(after, kThreads);
 }
 
+// An empty part's round trip is timed on a team of its own, which is gone afterwards:
+// more than nothing, and far less than a millisecond (two flags between two cores).
+TEST(Team, HandOffIsTheRoundTripOfAnEmptyPart) {
+  const double seconds = Team::hand_off_seconds(kThreads, 200);
+  EXPECT_GT(seconds, 0.0);
+  EXPECT_LT(seconds, 1e-3);
+  EXPECT_EQ(Team::current(), nullptr);
+}
+
 TEST(Team, SuitsOnlySeveralThreadsWithAProcessorEach) {
   EXPECT_FALSE(Team::suits(1));
   EXPECT_FALSE(Team::suits(omp_get_num_procs() + 1));

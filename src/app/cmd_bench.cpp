@@ -10,6 +10,7 @@
 #include "app/bench.hpp"
 #include "app/run_driver.hpp"
 #include "engine/engine.hpp"
+#include "engine/team.hpp"
 #include "io/errors.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/scenario.hpp"
@@ -28,6 +29,13 @@ std::vector<std::string> bench_system_sets(const std::string& system) {
 
 namespace {
 
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size();
+  return m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+}
+
 double peak_rss_mib() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -40,6 +48,7 @@ double peak_rss_mib() {
 template <int D>
 double time_steps(Engine<D>& engine, int threads, std::int64_t steps, BenchResult& r) {
   set_threads(threads);
+  if (Team::suits(threads)) r.hand_offs_ns.push_back(1e9 * Team::hand_off_seconds(threads, 2000));
   engine.reset_timings();
   const auto t0 = std::chrono::steady_clock::now();
   engine.advance(steps);
@@ -69,6 +78,7 @@ void finish(const Engine<D>& engine, const std::string& system, BenchResult& r) 
   r.base_rebuild_interval = r.base_rebuilds > 0 ? steps / static_cast<double>(r.base_rebuilds) : 0;
   r.rss_mib = peak_rss_mib();
   std::tie(r.pairs_per_grain, r.base_pairs_per_grain) = engine.list_sizes();
+  r.hand_off_ns = median_of(r.hand_offs_ns);
 }
 
 template <int D>
@@ -134,19 +144,37 @@ InterleavedBench run_bench_interleaved(const std::string& system, const std::vec
   return bench_interleaved<3>(cfg, system, threads, steps, warmup_steps, rounds);
 }
 
+namespace {
+
+// The rounds' speed ratios split at the median hand-off: the rounds with the faster
+// hand-offs against those with the slower ones.
+std::string hand_off_split(const std::vector<double>& first, const std::vector<double>& these,
+                           const std::vector<double>& hand_offs) {
+  const double cut = median_of(hand_offs);
+  std::vector<double> quick, slow;
+  for (std::size_t k = 0; k < hand_offs.size(); ++k) (hand_offs[k] <= cut ? quick : slow).push_back(first[k] / these[k]);
+  const auto [lo, hi] = std::minmax_element(hand_offs.begin(), hand_offs.end());
+  return fmt::format("; team hand-off {:.0f} - {:.0f} ns, median {:.0f}: median speed-up {:.3f}x in the {} rounds "
+                     "at or under it, {:.3f}x in the {} over",
+                     *lo, *hi, cut, median_of(quick), quick.size(), slow.empty() ? 0.0 : median_of(slow), slow.size());
+}
+
+}  // namespace
+
 std::string format_round_ratios(const InterleavedBench& b) {
   std::string out;
   const auto& first = b.round_seconds.front();
   for (std::size_t c = 1; c < b.results.size(); ++c) {
     std::vector<double> ratio(first.size());
     for (std::size_t k = 0; k < first.size(); ++k) ratio[k] = first[k] / b.round_seconds[c][k];
+    const double median = median_of(ratio);
     std::sort(ratio.begin(), ratio.end());
-    const std::size_t m = ratio.size();
-    const double median = m % 2 ? ratio[m / 2] : 0.5 * (ratio[m / 2 - 1] + ratio[m / 2]);
     out += fmt::format("{}speed of {} threads over {} thread{}, round by round ({} rounds): median {:.3f}x, "
                        "range {:.3f}x - {:.3f}x",
                        out.empty() ? "" : "\n", b.results[c].threads, b.results[0].threads,
-                       b.results[0].threads == 1 ? "" : "s", m, median, ratio.front(), ratio.back());
+                       b.results[0].threads == 1 ? "" : "s", ratio.size(), median, ratio.front(), ratio.back());
+    const auto& h = b.results[c].hand_offs_ns;
+    if (h.size() == ratio.size()) out += hand_off_split(first, b.round_seconds[c], h);
   }
   return out;
 }
@@ -157,21 +185,22 @@ std::string format_bench_json(const BenchResult& r) {
       "\"ns_per_particle_step\": {:.6g}, \"particle_steps_per_second\": {:.6g}, \"steps_per_second\": {:.6g}, "
       "\"rebuild_interval\": {:.4g}, \"base_rebuild_interval\": {:.4g}, \"share_forces\": {:.3f}, "
       "\"share_neighbours\": {:.3f}, \"share_integrate\": {:.3f}, \"peak_rss_mib\": {:.1f}, "
-      "\"pairs_per_grain\": {:.3f}, \"base_pairs_per_grain\": {:.3f}}}",
+      "\"pairs_per_grain\": {:.3f}, \"base_pairs_per_grain\": {:.3f}, \"hand_off_ns\": {:.0f}}}",
       r.system, r.threads, r.grains, r.steps, r.seconds, r.ns_per_particle_step, 1e9 / r.ns_per_particle_step,
       static_cast<double>(r.steps) / r.seconds, r.rebuild_interval, r.base_rebuild_interval, r.forces,
-      r.neighbours, r.integrate, r.rss_mib, r.pairs_per_grain, r.base_pairs_per_grain);
+      r.neighbours, r.integrate, r.rss_mib, r.pairs_per_grain, r.base_pairs_per_grain, r.hand_off_ns);
 }
 
 std::string format_bench_text(const BenchResult& r) {
   return fmt::format(
       "{:6} threads={} grains={} steps={}: {:.1f} ns/particle-step, {:.3g} particle-steps/s, {:.0f} steps/s; "
       "lists rebuilt every {:.1f} steps (base {:.1f}); forces {:.0f}%, neighbours {:.0f}%, integrate {:.0f}%; "
-      "peak memory {:.0f} MiB ({:.0f} bytes/grain upper bound); list pairs/grain {:.2f}, base {:.2f}",
+      "peak memory {:.0f} MiB ({:.0f} bytes/grain upper bound); list pairs/grain {:.2f}, base {:.2f}{}",
       r.system, r.threads, r.grains, r.steps, r.ns_per_particle_step, 1e9 / r.ns_per_particle_step,
       static_cast<double>(r.steps) / r.seconds, r.rebuild_interval, r.base_rebuild_interval, 100 * r.forces,
       100 * r.neighbours, 100 * r.integrate, r.rss_mib, r.rss_mib * 1048576.0 / static_cast<double>(r.grains),
-      r.pairs_per_grain, r.base_pairs_per_grain);
+      r.pairs_per_grain, r.base_pairs_per_grain,
+      r.hand_off_ns > 0 ? fmt::format("; team hand-off {:.0f} ns", r.hand_off_ns) : std::string());
 }
 
 }  // namespace granseg

@@ -9,7 +9,9 @@
 #include <omp.h>
 #include <strings.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <exception>
@@ -27,6 +29,25 @@ class Team {
     if (threads < 2 || threads > omp_get_num_procs()) return false;
     const char* policy = std::getenv("OMP_WAIT_POLICY");
     return policy == nullptr || strcasecmp(policy, "passive") != 0;
+  }
+
+  // The median time a team of `threads` takes to run an empty part, of `parts` timed: the
+  // leader's hand-off and the wait to see it done, the price of sharing any part beyond
+  // its work. It is set by how far apart the host has put the CPUs, and it moves: on
+  // these VMs 0.15 us and 0.9 us within the same minute.
+  static double hand_off_seconds(int threads, int parts) {
+    std::vector<double> took(static_cast<std::size_t>(std::max(1, parts)));
+    with_team(threads, [&] {
+      auto empty = [] {};
+      for (double& t : took) {
+        const auto t0 = std::chrono::steady_clock::now();
+        current()->run(empty);
+        t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
+    });
+    const auto mid = took.begin() + static_cast<std::ptrdiff_t>(took.size() / 2);
+    std::nth_element(took.begin(), mid, took.end());
+    return *mid;
   }
 
   // The team the calling thread leads or serves, or nullptr outside one.
