@@ -1174,7 +1174,7 @@ void Engine<D>::forces() {
       // long after), not at a barrier of all threads. The lower partners' state was last
       // written on another core: all of it is asked for first, so that its transfers
       // overlap (a transfer costs 75 - 450 ns on these VMs; one after another, the 20 or so
-      // pairs of a two-thread saw2d step held that thread 2 - 3 us a step).
+      // pairs of a two-thread saw2d step held that thread 1.3 - 1.8 us a step).
       for (int b = t; b < blocks; b += nthreads)
         for (std::uint32_t e = lower_block[b]; e < lower_block[b + 1]; ++e) {
           const std::uint32_t i = lower[e].i;

@@ -34,7 +34,7 @@ class Team {
   // The median time a team of `threads` takes to run an empty part, of `parts` timed: the
   // leader's hand-off and the wait to see it done, the price of sharing any part beyond
   // its work. It is set by how far apart the host has put the CPUs, and it moves: on
-  // these VMs 0.15 us and 0.9 us within the same minute.
+  // these VMs 0.15 us and 1 us within the same minute.
   static double hand_off_seconds(int threads, int parts) {
     std::vector<double> took(static_cast<std::size_t>(std::max(1, parts)));
     with_team(threads, [&] {
