@@ -83,7 +83,7 @@ class Team {
   void run(Part& part) {
     start_.job = [](void* p) { (*static_cast<Part*>(p))(); };
     start_.arg = &part;
-    const std::uint64_t e = ++handed_;
+    const std::uint64_t e = ++start_.handed;
     start_.v.store(e, std::memory_order_release);
     part();
     const int n = omp_get_num_threads();
@@ -130,25 +130,27 @@ class Team {
 
   void dismiss() {
     start_.stopping = true;
-    start_.v.store(++handed_, std::memory_order_release);
+    start_.v.store(++start_.handed, std::memory_order_release);
   }
 
   // Each counter on its own cache line: a thread spins on one that only another writes.
   // The part to run shares the start counter's line, so a thread that sees the counter
   // move has the part too (one transfer between cores, not two: on these VMs a transfer
-  // costs 75 - 450 ns, depending on where the host has put the two CPUs).
+  // costs 75 - 450 ns, depending on where the host has put the two CPUs). So does the
+  // leader's own count, so that nothing the leader writes at each part sits on the line
+  // of flags_, which the others read at each part's end.
   struct alignas(64) Start {
     std::atomic<std::uint64_t> v{0};
     void (*job)(void*) = nullptr;  // these written before v is raised, read after
     void* arg = nullptr;
     bool stopping = false;
+    std::uint64_t handed = 0;  // the leader's count of parts handed out
   };
   struct alignas(64) Flags {
     std::atomic<std::uint64_t> done{0};
     alignas(64) std::atomic<std::uint64_t> arrived{0};
   };
   Start start_;
-  std::uint64_t handed_ = 0;  // the leader's count of parts handed out
   std::vector<Flags> flags_;
   static inline thread_local Team* current_ = nullptr;
 };
