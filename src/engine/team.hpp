@@ -102,7 +102,10 @@ class Team {
 
   // Spins (4096 pauses: about 0.15 ms here, longer than a step's serial part), then yields
   // between looks: a CPU shared with other work (another run, say) goes to it, and an
-  // idle one comes straight back (a system call, 1 us at most).
+  // idle one comes straight back (a system call, 1 us at most). The pause matters on these
+  // VMs: the same loop without it made a two-thread saw2d bench take 1.27x as long (25
+  // whole-process pairs, 1.12x - 1.37x), while yielding after 256 pauses, not 4096,
+  // changed nothing (0.995).
   // (Public: engine threads wait on flags of their own with it.)
   static void wait_until(const std::atomic<std::uint64_t>& a, std::uint64_t at_least) {
     for (unsigned spins = 0; a.load(std::memory_order_acquire) < at_least; ++spins) {
