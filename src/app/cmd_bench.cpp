@@ -156,7 +156,7 @@ std::string hand_off_split(const std::vector<double>& first, const std::vector<d
   const auto [lo, hi] = std::minmax_element(hand_offs.begin(), hand_offs.end());
   return fmt::format("; team hand-off {:.0f} - {:.0f} ns, median {:.0f}: median speed-up {:.3f}x in the {} rounds "
                      "at or under it, {:.3f}x in the {} over",
-                     *lo, *hi, cut, median_of(quick), quick.size(), slow.empty() ? 0.0 : median_of(slow), slow.size());
+                     *lo, *hi, cut, median_of(quick), quick.size(), median_of(slow), slow.size());
 }
 
 }  // namespace
@@ -167,12 +167,11 @@ std::string format_round_ratios(const InterleavedBench& b) {
   for (std::size_t c = 1; c < b.results.size(); ++c) {
     std::vector<double> ratio(first.size());
     for (std::size_t k = 0; k < first.size(); ++k) ratio[k] = first[k] / b.round_seconds[c][k];
-    const double median = median_of(ratio);
-    std::sort(ratio.begin(), ratio.end());
+    const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
     out += fmt::format("{}speed of {} threads over {} thread{}, round by round ({} rounds): median {:.3f}x, "
                        "range {:.3f}x - {:.3f}x",
                        out.empty() ? "" : "\n", b.results[c].threads, b.results[0].threads,
-                       b.results[0].threads == 1 ? "" : "s", ratio.size(), median, ratio.front(), ratio.back());
+                       b.results[0].threads == 1 ? "" : "s", ratio.size(), median_of(ratio), *lo, *hi);
     const auto& h = b.results[c].hand_offs_ns;
     if (h.size() == ratio.size()) out += hand_off_split(first, b.round_seconds[c], h);
   }

@@ -682,9 +682,9 @@ bool Engine<D>::lists_still_complete() const {
             }
           }
           // Pairwise, with the fast grains after it in the lists' order.
-          auto with = [&](std::uint32_t j) { complete = complete && (!in_range(i, j) || listed(i, j)); };
-          for (std::size_t g = f + 1; g < mine.size(); ++g) with(mine[g]);
-          for (std::size_t w = u + 1; w < lists; ++w)
+          auto with = [&](std::uint32_t j) { if (in_range(i, j) && !listed(i, j)) complete = false; };
+          for (std::size_t g = f + 1; g < mine.size() && complete; ++g) with(mine[g]);
+          for (std::size_t w = u + 1; w < lists && complete; ++w)
             for (const std::uint32_t j : fast_per_thread_[w].grains) with(j);
           if (!complete) missing.v.store(true, std::memory_order_relaxed);
           else complete = !missing.v.load(std::memory_order_relaxed);

@@ -33,8 +33,8 @@ class Team {
 
   // The median time a team of `threads` takes to run an empty part, of `parts` timed: the
   // leader's hand-off and the wait to see it done, the price of sharing any part beyond
-  // its work. It is set by how far apart the host has put the CPUs, and it moves: on
-  // these VMs 0.15 us and 1 us within the same minute.
+  // its work. It moves with the host's state: on these VMs 0.15 us and 1 us within the
+  // same minute.
   static double hand_off_seconds(int threads, int parts) {
     std::vector<double> took(static_cast<std::size_t>(std::max(1, parts)));
     with_team(threads, [&] {
@@ -139,7 +139,7 @@ class Team {
   // Each counter on its own cache line: a thread spins on one that only another writes.
   // The part to run shares the start counter's line, so a thread that sees the counter
   // move has the part too (one transfer between cores, not two: on these VMs a transfer
-  // costs 75 - 450 ns, depending on where the host has put the two CPUs). So does the
+  // costs 75 - 450 ns, by the host's state at the moment). So does the
   // leader's own count, so that nothing the leader writes at each part sits on the line
   // of flags_, which the others read at each part's end.
   struct alignas(64) Start {
