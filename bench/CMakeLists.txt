@@ -5,3 +5,7 @@ set_target_properties(granseg_microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${C
 add_executable(granseg_dt_study dt_study.cpp)
 target_link_libraries(granseg_dt_study PRIVATE granseg_core)
 set_target_properties(granseg_dt_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(granseg_host_probe host_probe.cpp)
+target_link_libraries(granseg_host_probe PRIVATE granseg_core)
+set_target_properties(granseg_host_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

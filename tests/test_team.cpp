@@ -101,6 +101,10 @@ TEST(Team, HandOffIsTheRoundTripOfAnEmptyPart) {
   EXPECT_GT(seconds, 0.0);
   EXPECT_LT(seconds, 1e-3);
   EXPECT_EQ(Team::current(), nullptr);
+  // One time per part, each of a part's whole round trip.
+  const std::vector<double> each = Team::hand_off_samples(kThreads, 50);
+  ASSERT_EQ(each.size(), 50u);
+  for (double t : each) EXPECT_GT(t, 0.0);
 }
 
 TEST(Team, SuitsOnlySeveralThreadsWithAProcessorEach) {

@@ -31,11 +31,11 @@ class Team {
     return policy == nullptr || strcasecmp(policy, "passive") != 0;
   }
 
-  // The median time a team of `threads` takes to run an empty part, of `parts` timed: the
+  // The times a team of `threads` takes to run `parts` empty parts, one by one: the
   // leader's hand-off and the wait to see it done, the price of sharing any part beyond
-  // its work. It moves with the host's state: on these VMs 0.15 us and 1 us within the
-  // same minute.
-  static double hand_off_seconds(int threads, int parts) {
+  // its work. They move with the host's state: on these VMs a median of 0.15 us and of
+  // 1 us within the same minute.
+  static std::vector<double> hand_off_samples(int threads, int parts) {
     std::vector<double> took(static_cast<std::size_t>(std::max(1, parts)));
     with_team(threads, [&] {
       auto empty = [] {};
@@ -45,6 +45,11 @@ class Team {
         t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
     });
+    return took;
+  }
+  // Their median, in seconds.
+  static double hand_off_seconds(int threads, int parts) {
+    std::vector<double> took = hand_off_samples(threads, parts);
     const auto mid = took.begin() + static_cast<std::ptrdiff_t>(took.size() / 2);
     std::nth_element(took.begin(), mid, took.end());
     return *mid;
