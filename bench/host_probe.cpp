@@ -1,7 +1,7 @@
 // What the machine lets two threads of one process do, apart from any simulation: the
 // figures that cap how much faster two threads can run a step than one. On the project's
-// 2-vCPU VMs the two-thread saw2d speed-up moved between 1.5x and 1.9x with the host's
-// state (README, "Performance"); this program measures that state, so that a speed-up can
+// 2-vCPU VMs the two-thread saw2d speed-up moved between 1.44x and 1.84x with the host's
+// state (README, "Development"); this program measures that state, so that a speed-up can
 // be read against it. It needs two CPUs. Three measurements:
 // 1. the team hand-off (engine/team.hpp): the round trip of an empty part, median, mean
 //    and 99th percentile (a step pays it at least once);
