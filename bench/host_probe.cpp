@@ -30,11 +30,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-bool pin_to(int cpu) {
+// Keeps the calling thread on `cpu`; a machine that does not let it (a process held to
+// other CPUs) cannot be measured this way.
+void pin_to(int cpu) {
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(cpu, &set);
-  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+  if (pthread_setaffinity_np(pthread_self(), sizeof set, &set) != 0) {
+    fmt::print(stderr, "granseg_host_probe: cannot run a thread on CPU {} (is the process held to other CPUs?)\n", cpu);
+    std::exit(2);
+  }
 }
 
 double median(std::vector<double> v) {
@@ -157,8 +162,10 @@ void together(int rounds) {
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 1.0;
-  if (std::thread::hardware_concurrency() < 2 || !(seconds > 0)) {
-    fmt::print(stderr, "granseg_host_probe: needs two CPUs and a positive metering time\n");
+  cpu_set_t mine;
+  if (sched_getaffinity(0, sizeof mine, &mine) != 0 || CPU_COUNT(&mine) < 2 || !CPU_ISSET(0, &mine) ||
+      !CPU_ISSET(1, &mine) || !(seconds > 0)) {
+    fmt::print(stderr, "granseg_host_probe: needs CPUs 0 and 1 to run on and a positive metering time\n");
     return 2;
   }
   hand_off();
