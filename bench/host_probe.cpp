@@ -112,9 +112,11 @@ double own_loop(std::vector<double>& a) {
 }
 
 void together(int rounds) {
-  // The other thread (pinned to CPU 0) runs the loop each time `go` is raised and
-  // otherwise blocks in the kernel, so that its CPU is idle; the timer is CPU 1's.
-  std::atomic<int> go{0}, done{0};
+  // The other thread (pinned to CPU 0) runs the loop twice over each time `go` is raised,
+  // saying so as it starts, and otherwise blocks in the kernel, so that its CPU is idle.
+  // CPU 1 times one loop: alone, then once the other is running (twice over, so that it
+  // runs all through the timed loop).
+  std::atomic<int> go{0}, running{0}, done{0};
   std::atomic<bool> stop{false};
   volatile double sink = 0;
   std::thread other([&] {
@@ -123,6 +125,8 @@ void together(int rounds) {
     for (;;) {
       go.wait(0);
       if (stop.load()) return;
+      running.store(1);
+      sink = own_loop(a);
       sink = own_loop(a);
       go.store(0);
       done.fetch_add(1);
@@ -138,12 +142,13 @@ void together(int rounds) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
   };
   for (int r = 0; r < rounds; ++r) {
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
     alone.push_back(timed());
     const int before = done.load();
+    running.store(0);
     go.store(1);
     go.notify_one();
-    std::this_thread::sleep_for(std::chrono::microseconds(200));  // the other is running by now
+    while (running.load() == 0) {
+    }
     both.push_back(timed());
     done.wait(before);
   }
