@@ -42,12 +42,6 @@ void pin_to(int cpu) {
   }
 }
 
-double median(std::vector<double> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 void hand_off() {
   std::vector<double> t = granseg::Team::hand_off_samples(2, 20000);
   double sum = 0;
@@ -98,8 +92,8 @@ void stalls(double seconds) {
                s[c].gaps, 1e6 * s[c].longest, c == 0 ? ";" : "\n");
 }
 
-// A loop that loads and stores a 32 KiB array of the thread's own (it stays in the
-// core's first-level cache), about 2 ms long.
+// A loop that loads and stores a 32 KiB array of the thread's own (the size of a Zen 3
+// core's first-level data cache), about 0.75 ms long on these VMs.
 double own_loop(std::vector<double>& a) {
   double x = 1.0;
   const std::size_t n = a.size();
@@ -158,9 +152,11 @@ void together(int rounds) {
   other.join();
   std::vector<double> ratio(alone.size());
   for (std::size_t k = 0; k < ratio.size(); ++k) ratio[k] = both[k] / alone[k];
+  std::sort(ratio.begin(), ratio.end());
+  std::sort(alone.begin(), alone.end());
   fmt::print("running together: a loop over 32 KiB of its own took {:.3f}x as long on CPU 1 while CPU 0 ran it too "
              "as while CPU 0 was idle (median of {} alternations; {:.2f} ms alone)\n",
-             median(ratio), ratio.size(), 1e3 * median(alone));
+             ratio[ratio.size() / 2], ratio.size(), 1e3 * alone[alone.size() / 2]);
 }
 
 }  // namespace
