@@ -346,7 +346,7 @@ std::string draw_partial(const PaperExperiment& e, const std::vector<Task>& task
 
 }  // namespace
 
-void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, int jobs) {
+void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, int jobs, int threads_per_run) {
   const PaperScale scale = scale_from_env(quick);
   const PaperExperiment e = paper_experiment(figure, scale);  // InputError for unknown names
   const fs::path out = out_arg.empty()
@@ -372,7 +372,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
   }
   // Cores split evenly over the runs going at once; one run alone gets them all.
   const int concurrent = std::min<int>(jobs, static_cast<int>(tasks.size()));
-  const int threads = std::max(1, cores / std::max(1, concurrent));
+  const int threads = threads_per_run > 0 ? threads_per_run : std::max(1, cores / std::max(1, concurrent));
   const std::string exe = granseg_executable().string();
   // An earlier invocation's runs are kept where they are this experiment's: finished
   // ones are reused, interrupted ones resumed from their checkpoint (so a long

@@ -53,8 +53,10 @@ void run_and_wait(const std::vector<std::string>& args, const std::string& what)
 namespace granseg {
 
 // `granseg paper FIG [--quick]`: runs the experiment behind a paper figure (fig1 ...
-// fig5, flow, laws, separator) into `out` and draws it. jobs: runs at a time (0: cores).
-void run_paper(const std::string& figure, bool quick, const std::filesystem::path& out, int jobs);
+// fig5, flow, laws, separator) into `out` and draws it. jobs: runs at a time (0: cores);
+// threads: threads per run (0: the cores shared out over the runs going at once).
+void run_paper(const std::string& figure, bool quick, const std::filesystem::path& out, int jobs,
+               int threads = 0);
 
 // `granseg sweep SWEEP.toml`: a grid of ensembles into `out`, `jobs` runs at a time;
 // under mpirun the runs spread over the ranks.

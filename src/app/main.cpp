@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
   paper->add_flag("--quick", quick, "a reduced version that finishes in minutes");
   paper->add_option("--out", out, "output directory (default runs/paper/FIG)");
   paper->add_option("--jobs", jobs, "runs at a time (default: all cores)");
+  paper->add_option("--threads", threads, "threads per run (default: the cores shared out over the runs at once)");
 
   std::string sweep_file;
   auto* sweep = app.add_subcommand("sweep", "a grid of ensembles from a sweep file (spread over MPI ranks under mpirun)");
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
       std::vector<fs::path> paths(dirs.begin(), dirs.end());
       plot_runs(paths, out);
     } else if (*paper) {
-      run_paper(figure, quick, out, jobs);
+      run_paper(figure, quick, out, jobs, threads);
     } else if (*sweep) {
       run_sweep(sweep_file, out.empty() ? fs::path("runs/sweep") : fs::path(out), jobs);
     } else if (*bench) {
