@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/sweep_parse.hpp"
 

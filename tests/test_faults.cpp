@@ -19,7 +19,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 #include "support/test_support.hpp"
 

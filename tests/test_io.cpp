@@ -23,7 +23,7 @@
 #include "engine/state.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "io/vtp.hpp"
 #include "io/xyz.hpp"

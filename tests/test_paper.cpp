@@ -15,7 +15,7 @@
 
 #include "app/commands.hpp"
 #include "app/paper_experiments.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 #include "support/test_support.hpp"
 

@@ -23,7 +23,7 @@
 #include "engine/state.hpp"
 #include "geometry/base_profile.hpp"
 #include "geometry/container.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "model/normal_laws.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/scenario.hpp"

@@ -18,7 +18,7 @@
 #include <string>
 
 #include "app/commands.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace fs = std::filesystem;
 using namespace granseg;

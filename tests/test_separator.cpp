@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "io/csv_reader.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/xyz.hpp"
 #include "measure/outlet_tally.hpp"
 #include "scenario/config_parse.hpp"

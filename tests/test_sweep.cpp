@@ -26,7 +26,7 @@
 #include "app/commands.hpp"
 #include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/xyz.hpp"
 #include "measure/segregation_metrics.hpp"
 #include "scenario/config_parse.hpp"

@@ -11,7 +11,7 @@
 #include "app/run_driver.hpp"
 #include "engine/engine.hpp"
 #include "engine/team.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/scenario.hpp"
 

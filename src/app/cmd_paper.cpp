@@ -20,7 +20,7 @@
 #include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
 

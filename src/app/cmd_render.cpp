@@ -6,7 +6,7 @@
 #include <map>
 
 #include "app/commands.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/render2d.hpp"
 #include "io/render3d.hpp"
 #include "io/xyz.hpp"

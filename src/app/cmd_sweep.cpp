@@ -38,7 +38,7 @@
 #include "app/commands.hpp"
 #include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "measure/segregation_metrics.hpp"
 #include "scenario/config_parse.hpp"

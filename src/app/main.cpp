@@ -12,7 +12,7 @@
 #include "app/build_info.hpp"
 #include "app/commands.hpp"
 #include "app/run_driver.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
 

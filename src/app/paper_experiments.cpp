@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 
 namespace granseg {

@@ -15,7 +15,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/csv_writer.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "io/vtp.hpp"
 #include "io/xyz.hpp"

@@ -1,10 +1,9 @@
 #pragma once
-// The force sweep's pair staging (Engine::stage_pairs): for a run of list slots, each
-// pair's separation, r^2 and mean diameter, kept (moved to the front of the staging
-// columns) where the pair is in range and not a crossing pair. In a one-thread saw2d
-// profile on an AVX2 machine this loop, one slot at a time, held a fifth of the samples
-// (session 19), so 2D has an AVX2 version that takes four slots at a time. Both make the
-// same decisions and write the same values from the same IEEE operations (no fused
+// The force sweep's pair staging (stage_pairs): for a run of list slots, each pair's
+// separation, r^2 and mean diameter, kept (moved to the front of the staging columns)
+// where the pair is in range and not a crossing pair. This loop is a large share of a 2D
+// step, so 2D has an AVX2 version that takes four slots at a time. Both make the same
+// decisions and write the same values from the same IEEE operations (no fused
 // multiply-adds: the build has -ffp-contract=off).
 #include <cstddef>
 #include <cstdint>
@@ -122,10 +121,8 @@ std::uint32_t stage_slots(std::uint32_t p, std::uint32_t p_end, const std::uint3
 
 // The staged pairs' relative velocities v_i - v_j and, with transverse forces (Tr), the
 // spins' half sum (spin_i d_i + spin_j d_j) / 2, for entries [0, m): a loop of its own,
-// which carries no count from one pair to the next (against one loop, whole process, one
-// thread: cyl3d 0.957 of the time, saw2d 0.994; session 15). GCC leaves it scalar (it would need
-// gathers); an AVX2 version four pairs at a time took 0.9 of its samples on saw2d, about
-// 0.5% of the run (session 19), too little to keep a second copy for.
+// which carries no count from one pair to the next, unlike the staging loop. GCC leaves
+// it scalar (it would need gathers).
 template <StagingLayout L, bool Tr, int D>
 void stage_motion(std::uint32_t m, const std::uint32_t* si, const std::uint32_t* sj, const Vec<D>* vel,
                   const Spin<D>* spin, const double* diam, double* sc) {
@@ -139,6 +136,20 @@ void stage_motion(std::uint32_t m, const std::uint32_t* si, const std::uint32_t*
       else for (int a = 0; a < 3; ++a) sc[(L.spin_half + a) * L.stride + k] = spin_half[a];
     }
   }
+}
+
+// Stages the in-range pairs of list slots [p, p_end) and their motion (the two loops
+// above) and returns how many there are. A function of its own: inlined into the force
+// sweep's body, the same loops run slower.
+template <StagingLayout L, bool Periodic, bool Tr, int D>
+[[gnu::noinline]] std::uint32_t stage_pairs(std::uint32_t p, std::uint32_t p_end, const std::uint32_t* owner,
+                                            const std::uint32_t* nbr, const Vec<D>* pos, const Vec<D>* vel,
+                                            const Spin<D>* spin, const double* diam, double cf,
+                                            const Container<D>& box, std::uint32_t* si, std::uint32_t* sj,
+                                            double* sc) {
+  const std::uint32_t m = stage_slots<L, Periodic>(p, p_end, owner, nbr, pos, diam, cf, box, si, sj, sc);
+  stage_motion<L, Tr>(m, si, sj, vel, spin, diam, sc);
+  return m;
 }
 
 }  // namespace granseg

@@ -1,8 +1,8 @@
 #pragma once
 // One OpenMP region kept open across many steps, its threads handed each parallel part
-// in turn. On these VMs (micro-tests, two threads) a region's start and end cost about
-// 3 us and libgomp's barrier 1.4 us, a barrier of one flag per thread 0.24 us, against a
-// step of 40 us for the paper's 2D bed: libgomp's hand-offs were a tenth of a step.
+// in turn: opening a region and libgomp's barriers cost microseconds, a sizeable share
+// of a step of a few thousand grains, while a hand-off through one flag per thread costs
+// a fraction of that (`granseg bench` times it: team hand-off).
 // The leader (thread 0) runs the stepping code; each parallel part it reaches is run on
 // every thread of the team, with the same thread numbers and the same OpenMP worksharing
 // (the region is the team's), so the results are the bits of one region per part.
@@ -33,8 +33,7 @@ class Team {
 
   // The times a team of `threads` takes to run `parts` empty parts, one by one: the
   // leader's hand-off and the wait to see it done, the price of sharing any part beyond
-  // its work. They move with the host's state: on these VMs a median of 0.15 us and of
-  // 1 us within the same minute.
+  // its work. On a virtual machine it moves with the host's load.
   static std::vector<double> hand_off_samples(int threads, int parts) {
     std::vector<double> took(static_cast<std::size_t>(std::max(1, parts)));
     with_team(threads, [&] {
@@ -105,12 +104,10 @@ class Team {
       if (static_cast<std::size_t>(t) != me) wait_until(flags_[static_cast<std::size_t>(t)].arrived, e);
   }
 
-  // Spins (4096 pauses: about 0.15 ms here, longer than a step's serial part), then yields
-  // between looks: a CPU shared with other work (another run, say) goes to it, and an
-  // idle one comes straight back (a system call, 1 us at most). The pause matters on these
-  // VMs: the same loop without it made a two-thread saw2d bench take 1.27x as long (25
-  // whole-process pairs, 1.12x - 1.37x), while yielding after 256 pauses, not 4096,
-  // changed nothing (0.995).
+  // Spins (4096 pauses, longer than a step's serial part), then yields between looks: a
+  // CPU shared with other work (another run, say) goes to it, and an idle one comes
+  // straight back. The pause instruction keeps the spinning core from starving its
+  // sibling and from flooding the memory system with loads.
   // (Public: engine threads wait on flags of their own with it.)
   static void wait_until(const std::atomic<std::uint64_t>& a, std::uint64_t at_least) {
     for (unsigned spins = 0; a.load(std::memory_order_acquire) < at_least; ++spins) {
@@ -143,10 +140,9 @@ class Team {
 
   // Each counter on its own cache line: a thread spins on one that only another writes.
   // The part to run shares the start counter's line, so a thread that sees the counter
-  // move has the part too (one transfer between cores, not two: on these VMs a transfer
-  // costs 75 - 450 ns, by the host's state at the moment). So does the
-  // leader's own count, so that nothing the leader writes at each part sits on the line
-  // of flags_, which the others read at each part's end.
+  // move has the part too (one transfer between cores, not two). So does the leader's
+  // own count, so that nothing the leader writes at each part sits on the line of
+  // flags_, which the others read at each part's end.
   struct alignas(64) Start {
     std::atomic<std::uint64_t> v{0};
     void (*job)(void*) = nullptr;  // these written before v is raised, read after

@@ -1,7 +1,7 @@
 #pragma once
 // The container: per-axis boundaries of a box, or a cylinder around the z axis.
-// Side walls reflect grain centres (MODEL.md: a centre that crosses the wall is
-// mirrored back and its normal velocity reversed; no wall friction).
+// Side walls reflect grain centres (a centre that crosses the wall is mirrored back
+// and its normal velocity reversed; no wall friction).
 #include <cmath>
 #include <vector>
 
@@ -119,5 +119,25 @@ struct Container {
     v[1] -= 2.0 * vr * ey;
   }
 };
+
+// Grain-grain separation as the hot loops take it: the minimum image when some axis is
+// periodic, else the plain difference (the same bits as Container::separation, without
+// its per-axis tests).
+template <int D, bool Periodic>
+struct MinImage {
+  static constexpr bool kPeriodic = Periodic;
+  const Container<D>& box;
+  [[gnu::always_inline]] Vec<D> operator()(const Vec<D>& a, const Vec<D>& b) const {
+    if constexpr (Periodic) return box.separation(a, b);
+    else return a - b;
+  }
+};
+
+// Calls f with the MinImage that suits the box.
+template <int D, class F>
+void with_min_image(const Container<D>& box, F&& f) {
+  if (box.any_periodic()) f(MinImage<D, true>{box});
+  else f(MinImage<D, false>{box});
+}
 
 }  // namespace granseg

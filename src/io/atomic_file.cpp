@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 namespace {

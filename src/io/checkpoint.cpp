@@ -5,7 +5,7 @@
 #include <cstring>
 #include <type_traits>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 namespace {

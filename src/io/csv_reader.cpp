@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "io/atomic_file.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 namespace {

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 namespace {

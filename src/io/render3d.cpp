@@ -21,7 +21,7 @@
 #include <system_error>
 #include <thread>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 namespace fs = std::filesystem;

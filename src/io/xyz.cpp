@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 
 #include "io/atomic_file.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/random.hpp"
+#include "core/random.hpp"
 
 namespace granseg {
 

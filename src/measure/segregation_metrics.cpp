@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "io/csv_reader.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/xyz.hpp"
 #include "scenario/config_parse.hpp"
 

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/random.hpp"
-#include "io/errors.hpp"
+#include "core/random.hpp"
+#include "core/errors.hpp"
 
 namespace granseg {
 

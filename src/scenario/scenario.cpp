@@ -7,8 +7,8 @@
 #include <numbers>
 #include <numeric>
 
-#include "engine/random.hpp"
-#include "io/errors.hpp"
+#include "core/random.hpp"
+#include "core/errors.hpp"
 #include "io/xyz.hpp"
 
 namespace granseg {

@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 
 namespace granseg {

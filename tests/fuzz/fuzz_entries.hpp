@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "io/checkpoint.hpp"
-#include "io/errors.hpp"
+#include "core/errors.hpp"
 #include "io/xyz.hpp"
 #include "scenario/config_parse.hpp"
 
