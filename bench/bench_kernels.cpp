@@ -8,7 +8,7 @@
 
 #include "engine/engine.hpp"
 #include "scenario/config_parse.hpp"
-#include "scenario/scenario.hpp"
+#include "app/run_setup.hpp"
 
 using namespace granseg;
 
@@ -23,8 +23,8 @@ Engine<2>& bed(int grains) {
     c.system.width = 180.0 * grains / 1472.0;
     c.base.teeth = std::max(1, static_cast<int>(c.system.width / 9.0));
     c.run.settle_cycles = 2;
-    auto p = make_engine_params<2>(c);
-    e = std::make_unique<Engine<2>>(p, make_initial_state<2>(c, p));
+    RunSetup<2> setup = make_run_setup<2>(c);
+    e = std::make_unique<Engine<2>>(std::move(setup.params), std::move(setup.initial));
     e->advance(2000);  // settle, then a few cycles of vibration
   }
   return *e;

@@ -8,9 +8,9 @@
 #include <cmath>
 
 #include "engine/engine.hpp"
-#include "measure/observers.hpp"
+#include "measure/species_summary.hpp"
 #include "scenario/config_parse.hpp"
-#include "scenario/scenario.hpp"
+#include "app/run_setup.hpp"
 
 using namespace granseg;
 
@@ -45,8 +45,8 @@ BedStats bed(double dt) {
   c.base.teeth = 4;
   c.run.dt = dt;
   c.run.settle_cycles = 10;
-  auto p = make_engine_params<2>(c);
-  Engine<2> e(p, make_initial_state<2>(c, p));
+  RunSetup<2> setup = make_run_setup<2>(c);
+  Engine<2> e(std::move(setup.params), std::move(setup.initial));
   const auto spc = static_cast<std::int64_t>(std::llround(1.0 / (c.base.frequency * dt)));
   e.advance(-e.state().step + 10 * spc);  // settle, then 10 cycles of vibration
   double ke = 0, h = 0;

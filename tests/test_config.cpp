@@ -12,6 +12,7 @@
 
 #include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
+#include "scenario/run_plan.hpp"
 #include "scenario/sweep_parse.hpp"
 
 namespace granseg {
@@ -80,12 +81,18 @@ TEST(Config, DefaultsAreThePapersFig2System) {
 TEST(Config, DerivedNumbers) {
   const Config c = default_config();
   // Sizes uniform in [0.9 d, d]: mean 0.95 d; 15% large at 1.2.
-  EXPECT_NEAR(mean_diameter(c.grains.small, c.grains.large, 0.15, 0.1), 0.95 * 1.03, 1e-12);
-  EXPECT_NEAR(estimated_grain_count(c), 8.0 * 180.0 / (0.95 * 1.03), 1e-9);
+  const RunPlan p = make_run_plan(c);
+  EXPECT_NEAR(p.mean_diameter, 0.95 * 1.03, 1e-12);
+  EXPECT_NEAR(p.grain_estimate, 8.0 * 180.0 / (0.95 * 1.03), 1e-9);
+  EXPECT_EQ(p.grains, 1472u);
+  EXPECT_EQ(p.large, 221u);
   // WCA, smallest grain 0.9: k = 456 / 0.81, m_eff = 0.81 / 2.
-  EXPECT_NEAR(contact_time(c), std::numbers::pi / std::sqrt(456.0 / 0.81 / 0.405), 1e-12);
-  EXPECT_GT(contact_time(c) / 10.0, c.run.dt);
-  EXPECT_DOUBLE_EQ(tooth_width(c), 9.0);
+  EXPECT_NEAR(p.contact_time, std::numbers::pi / std::sqrt(456.0 / 0.81 / 0.405), 1e-12);
+  EXPECT_GT(p.contact_time / 10.0, c.run.dt);
+  EXPECT_DOUBLE_EQ(p.tooth_width, 9.0);
+  EXPECT_DOUBLE_EQ(p.steps_per_cycle, 500.0);
+  EXPECT_EQ(p.run_steps, 16000 * 500);
+  EXPECT_DOUBLE_EQ(p.cycle_of(1250), 2.5);
 }
 
 TEST(Config, RoundTripOfDefaults) {
@@ -178,14 +185,17 @@ TEST(Config, SetOverridesEachType) {
 }
 
 TEST(Config, ApplySetEditsTheTable) {
-  toml::table t;
+  ConfigValue t;
   apply_set(t, "base.teeth = 40");
   apply_set(t, "contact.law=linear");
   apply_set(t, "feed.x=[80, 100]");
-  EXPECT_EQ(t["base"]["teeth"].value<std::int64_t>(), 40);
-  EXPECT_EQ(t["contact"]["law"].value<std::string>(), "linear");
-  ASSERT_TRUE(t["feed"]["x"].is_array());
-  EXPECT_EQ(t["feed"]["x"].as_array()->size(), 2u);
+  ASSERT_NE(t.find("base.teeth"), nullptr);
+  ASSERT_NE(t.find("base.teeth")->as_integer(), nullptr);
+  EXPECT_EQ(*t.find("base.teeth")->as_integer(), 40);
+  ASSERT_NE(t.find("contact.law")->as_string(), nullptr);
+  EXPECT_EQ(*t.find("contact.law")->as_string(), "linear");
+  ASSERT_TRUE(t.find("feed.x")->is_array());
+  EXPECT_EQ(t.find("feed.x")->items().size(), 2u);
   EXPECT_THROW(apply_set(t, "base.teeth.x=1"), InputError);  // base.teeth is not a table
 }
 

@@ -60,10 +60,7 @@ TEST(FuzzRegressions, CheckpointPayload) { replay("checkpoint_payload", granseg:
 TEST(FuzzRegressions, PayloadModeWrapsAValidHeader) {
   granseg::Checkpoint<2> c;
   c.config_toml = "x";
-  c.profile.bins = 2;
-  c.profile.reset();
-  c.flow.bins = 3;
-  c.flow.reset();
+  c.blocks = {{"profiles", "abc"}, {"flow", ""}};
   const std::string good = granseg::encode_checkpoint(c);
   const std::string again = granseg::fuzz::with_header(2, std::string_view(good).substr(32));
   EXPECT_EQ(again, good);

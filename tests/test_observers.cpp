@@ -7,12 +7,17 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "app/commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
-#include "measure/observers.hpp"
+#include "core/errors.hpp"
+#include "measure/flow_observer.hpp"
+#include "measure/outlet_observer.hpp"
+#include "measure/profile_observer.hpp"
+#include "measure/species_summary.hpp"
 #include "support/test_support.hpp"
 
 using namespace granseg;
@@ -48,6 +53,19 @@ TEST(Observers, RadialCentreOfMassInACylinder) {
   EXPECT_DOUBLE_EQ(m.com_large_x, -1.5);
 }
 
+// The rows an observer writes for the interval ending at `frame`, as numbers.
+template <int D>
+std::vector<std::vector<double>> numbers_of(Observer<D>& o, const Frame<D>& frame) {
+  std::vector<Row> rows;
+  o.write(frame, rows);
+  std::vector<std::vector<double>> out;
+  for (const Row& r : rows) {
+    out.emplace_back();
+    for (const Cell& c : r) out.back().push_back(std::get<double>(c));
+  }
+  return out;
+}
+
 // A uniform spread of small grains (one per unit length) and large grains only in the
 // left quarter: the profile is 1 per unit length for small everywhere, and 2 per unit
 // length for large in the first bin, 0 elsewhere, whatever the number of samples.
@@ -55,19 +73,21 @@ TEST(Observers, ProfileOfAKnownDistribution) {
   State<2> s;
   for (int k = 0; k < 40; ++k) s.add(Species::small, 1.0, Vec2{{k + 0.5, 2.0}}, 1.0);
   for (int k = 0; k < 20; ++k) s.add(Species::large, 1.2, Vec2{{0.25 + 0.5 * k, 4.0}}, 1.0);
-  ProfileAccumulator p;
-  p.bins = 4;
-  p.lo = 0;
-  p.hi = 40;
-  p.reset();
-  for (int n = 0; n < 3; ++n) p.sample(s);
-  ASSERT_EQ(p.samples, 3);
-  for (int b = 0; b < 4; ++b) {
-    const double per = static_cast<double>(p.samples) * p.measure(b);
-    EXPECT_DOUBLE_EQ(p.small[static_cast<std::size_t>(b)] / per, 1.0) << b;
-    EXPECT_DOUBLE_EQ(p.large[static_cast<std::size_t>(b)] / per, b == 0 ? 2.0 : 0.0) << b;
-    EXPECT_DOUBLE_EQ(p.centre(b), 5.0 + 10.0 * b);
+  ProfileObserver<2> p(Schedule{50, 500, false}, ProfileBins{4, 0.0, 40.0, 1.0, false});
+  EXPECT_EQ(p.columns(), (std::vector<std::string>{"cycle", "x", "large", "small"}));
+  const Frame<2> f{s, 500, 1.0};
+  for (int n = 0; n < 3; ++n) p.sample(f);
+  const auto rows = numbers_of(p, f);
+  ASSERT_EQ(rows.size(), 4u);
+  for (std::size_t b = 0; b < 4; ++b) {
+    EXPECT_DOUBLE_EQ(rows[b][0], 1.0);
+    EXPECT_DOUBLE_EQ(rows[b][1], 5.0 + 10.0 * static_cast<double>(b));
+    EXPECT_DOUBLE_EQ(rows[b][2], b == 0 ? 2.0 : 0.0) << b;
+    EXPECT_DOUBLE_EQ(rows[b][3], 1.0) << b;
   }
+  // Writing starts the next interval: one sample of half the grains halves nothing.
+  p.sample(f);
+  EXPECT_DOUBLE_EQ(numbers_of(p, f)[1][3], 1.0);
 }
 
 // In a cylinder the bins are annuli and the profile is per unit area: grains spread
@@ -78,16 +98,14 @@ TEST(Observers, RadialProfileIsPerAnnulusArea) {
   for (double x = -R + h / 2; x < R; x += h)
     for (double y = -R + h / 2; y < R; y += h)
       if (x * x + y * y < R * R) s.add(Species::small, 1.0, Vec3{{x, y, 1.0}}, 1.0);
-  ProfileAccumulator p;
-  p.bins = 5;
-  p.lo = 0;
-  p.hi = R;
-  p.radial = true;
-  p.reset();
-  p.sample(s);
-  EXPECT_DOUBLE_EQ(p.measure(4), std::numbers::pi * (100.0 - 64.0));
-  for (int b = 0; b < 5; ++b)
-    EXPECT_NEAR(p.small[static_cast<std::size_t>(b)] * h * h / p.measure(b), 1.0, 0.01) << "annulus " << b;
+  const ProfileBins bins{5, 0.0, R, 1.0, true};
+  EXPECT_DOUBLE_EQ(bins.measure(4), std::numbers::pi * (100.0 - 64.0));
+  ProfileObserver<3> p(Schedule{50, 500, false}, bins);
+  EXPECT_EQ(p.columns()[1], "r");
+  const Frame<3> f{s, 500, 1.0};
+  p.sample(f);
+  const auto rows = numbers_of(p, f);
+  for (std::size_t b = 0; b < 5; ++b) EXPECT_NEAR(rows[b][3] * h * h, 1.0, 0.01) << "annulus " << b;
 }
 
 // A uniform shear vx = 0.3 (z - 2): the mean velocity of each height bin is the shear
@@ -99,18 +117,50 @@ TEST(Observers, FlowProfileOfAUniformShear) {
     s.add(Species::small, 1.0, Vec2{{5.0 + (k % 7), z}}, 1.0);
     s.vel.back() = Vec2{{0.3 * (z - 2.0), 0.0}};
   }
-  FlowAccumulator f;
-  f.z0 = 0;
-  f.bin = 1;
-  f.bins = 20;
-  f.reset();
-  f.sample(s);
-  f.sample(s);
-  for (int b = 0; b < 20; ++b) {
-    const auto i = static_cast<std::size_t>(b);
-    ASSERT_EQ(f.count[i], 20.0) << b;
-    EXPECT_NEAR(f.sum_v[i] / f.count[i], 0.3 * (b + 0.5 - 2.0), 1e-12) << "bin " << b;
+  FlowObserver<2> flow(Schedule{50, 500, false}, FlowBins{0.0, 1.0, 25, false});
+  const Frame<2> f{s, 500, 1.0};
+  flow.sample(f);
+  flow.sample(f);
+  const auto rows = numbers_of(flow, f);
+  ASSERT_EQ(rows.size(), 20u);  // the empty bins above z = 20 are not written
+  for (std::size_t b = 0; b < 20; ++b) {
+    EXPECT_DOUBLE_EQ(rows[b][1], static_cast<double>(b) + 0.5);
+    EXPECT_NEAR(rows[b][2], 0.3 * (static_cast<double>(b) + 0.5 - 2.0), 1e-12) << "bin " << b;
   }
+}
+
+// An observer's saved sums restore into a fresh one, which then writes the same rows; a
+// block made for other bins is refused.
+TEST(Observers, SavedSumsRestoreExactly) {
+  State<2> s;
+  for (int k = 0; k < 30; ++k) s.add(k % 3 ? Species::small : Species::large, 1.0, Vec2{{k + 0.3, 1.0 + 0.1 * k}}, 1.0);
+  for (int k = 0; k < 30; ++k) s.vel[static_cast<std::size_t>(k)] = Vec2{{0.01 * k, 0.0}};
+  const Frame<2> f{s, 500, 1.0};
+  ProfileObserver<2> a(Schedule{50, 500, false}, ProfileBins{6, 0.0, 30.0, 1.0, false});
+  FlowObserver<2> fa(Schedule{50, 500, false}, FlowBins{0.0, 0.5, 12, false});
+  a.sample(f);
+  fa.sample(f);
+  ProfileObserver<2> b(Schedule{50, 500, false}, ProfileBins{6, 0.0, 30.0, 1.0, false});
+  FlowObserver<2> fb(Schedule{50, 500, false}, FlowBins{0.0, 0.5, 12, false});
+  b.restore(a.save());
+  fb.restore(fa.save());
+  EXPECT_EQ(numbers_of(a, f), numbers_of(b, f));
+  EXPECT_EQ(numbers_of(fa, f), numbers_of(fb, f));
+  ProfileObserver<2> other(Schedule{50, 500, false}, ProfileBins{7, 0.0, 30.0, 1.0, false});
+  EXPECT_THROW(other.restore(a.save()), InputError);
+}
+
+// The outlets observer counts each exit once, by outlet and species, per interval.
+TEST(Observers, OutletsCountExitsPerInterval) {
+  State<2> s;
+  OutletObserver<2> o(Schedule{0, 5, true}, 2);
+  const std::vector<GrainExit> exits{{0, Species::large, 7}, {1, Species::small, 8}, {0, Species::large, 9}};
+  o.on_step(Frame<2>{s, 3, 0.0, 0.0, exits});
+  const auto rows = numbers_of(o, Frame<2>{s, 5, 0.01});
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (std::vector<double>{0.01, 0, 0, 2}));
+  EXPECT_EQ(rows[1], (std::vector<double>{0.01, 1, 1, 0}));
+  EXPECT_EQ(numbers_of(o, Frame<2>{s, 10, 0.02})[0][3], 0.0);  // a new interval
 }
 
 // The ensemble mean is the mean of the runs, row by row, with the standard error of the

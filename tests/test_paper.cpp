@@ -17,6 +17,7 @@
 #include "app/paper_experiments.hpp"
 #include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
+#include "scenario/run_plan.hpp"
 #include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -96,7 +97,7 @@ TEST(PaperTable, AllScalesParse) {
       for (const auto& v : paper_experiment(name, scale).variants)
         EXPECT_NO_THROW(parse_config_string("", v.sets)) << name << "/" << v.name << " at " << scale_name(scale);
   const Config q = parse_config_string("", paper_experiment("fig2", PaperScale::quick).variants[0].sets);
-  EXPECT_DOUBLE_EQ(tooth_width(q), 9.0);
+  EXPECT_DOUBLE_EQ(make_run_plan(q).tooth_width, 9.0);
   const Config laws = parse_config_string("", paper_experiment("laws", PaperScale::full).variants[1].sets);
   EXPECT_EQ(laws.contact.law, ContactLaw::linear);
 }

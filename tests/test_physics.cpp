@@ -26,6 +26,7 @@
 #include "core/errors.hpp"
 #include "model/normal_laws.hpp"
 #include "scenario/config_parse.hpp"
+#include "scenario/run_plan.hpp"
 #include "scenario/scenario.hpp"
 
 namespace granseg {
@@ -612,9 +613,9 @@ TEST(PhysicsBase, PaperSawtoothProfile) {
   }
   // The scenario's default (the paper's Fig. 2 system) builds this very base.
   const Config cfg = default_config();
-  const EngineParams<2> p = make_engine_params<2>(cfg);
+  const EngineParams<2> p = make_engine_params<2>(cfg, make_run_plan(cfg));
   EXPECT_EQ(p.base.size(), 1321u);
-  EXPECT_EQ(derive(cfg).base_grains, 1321u);
+  EXPECT_EQ(make_base(cfg, make_run_plan(cfg)).size(), 1321u);
   // Periodic sides: the end point coincides with s = 0 and is dropped.
   SawtoothSpec per;
   per.periodic = true;
@@ -630,8 +631,8 @@ TEST(PhysicsBase, PaperSawtoothProfile) {
 // torques: whether the configuration makes torques (no transverse force: none).
 template <int D>
 void expect_paths_agree(const Config& cfg, int steps, const char* label, bool torques = true) {
-  EngineParams<D> p = make_engine_params<D>(cfg);
-  State<D> s = make_initial_state<D>(cfg, p);
+  EngineParams<D> p = make_engine_params<D>(cfg, make_run_plan(cfg));
+  State<D> s = make_initial_state<D>(cfg, make_run_plan(cfg), p);
   s.step = 0;  // vibrate from the start
   s.time = 0.0;
   Engine<D> e(p, s);
@@ -701,7 +702,7 @@ TEST(PhysicsPaths, OptimisedEqualsReference3DCylinder) {
   Config c = small_config(3);
   c.system.geometry = Geometry::cylinder;
   c.system.width = 14.0;
-  const EngineParams<3> p = make_engine_params<3>(c);
+  const EngineParams<3> p = make_engine_params<3>(c, make_run_plan(c));
   ASSERT_EQ(p.mapping, BaseMapping::radial);
   ASSERT_TRUE(p.container.cylinder);
   expect_paths_agree<3>(c, 300, "3D cylinder");
@@ -721,10 +722,10 @@ TEST(PhysicsPaths, OptimisedEqualsReference3DCylinderNormalOnly) {
 template <int D>
 std::pair<std::vector<Vec<D>>, StepTimings> run_with_skin(const Config& c, double skin, std::int64_t start,
                                                           std::int64_t steps) {
-  EngineParams<D> p = make_engine_params<D>(c);
+  EngineParams<D> p = make_engine_params<D>(c, make_run_plan(c));
   p.skin = skin;
   p.sort_every = 0;
-  State<D> s = make_initial_state<D>(c, p);
+  State<D> s = make_initial_state<D>(c, make_run_plan(c), p);
   s.step = start;
   s.time = static_cast<double>(s.step) * p.dt;
   Engine<D> e(p, s);
@@ -793,10 +794,10 @@ template <int D>
 void expect_advance_equals_steps(const Config& c, std::int64_t steps, const char* what) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
-  EngineParams<D> p = make_engine_params<D>(c);
+  EngineParams<D> p = make_engine_params<D>(c, make_run_plan(c));
   p.sort_every = 300;  // a few spatial sorts in the stretch
-  Engine<D> fused(p, make_initial_state<D>(c, p));
-  Engine<D> single(p, make_initial_state<D>(c, p));
+  Engine<D> fused(p, make_initial_state<D>(c, make_run_plan(c), p));
+  Engine<D> single(p, make_initial_state<D>(c, make_run_plan(c), p));
   fused.advance(steps);
   for (std::int64_t k = 0; k < steps; ++k) single.step();
   omp_set_num_threads(saved);
@@ -826,11 +827,11 @@ TEST(PhysicsPaths, AdvanceEqualsSteppingOneByOne) {
 void expect_vector_drift_equals_grain_by_grain(const Config& c, bool periodic, const char* what) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
-  EngineParams<2> p = make_engine_params<2>(c);
+  EngineParams<2> p = make_engine_params<2>(c, make_run_plan(c));
   EngineParams<2> q = p;
   q.container.openings.push_back({2, q.container.lo[0] - 10.0, q.container.lo[0] - 5.0});
-  Engine<2> vector(p, make_initial_state<2>(c, p));
-  Engine<2> by_grain(q, make_initial_state<2>(c, q));
+  Engine<2> vector(p, make_initial_state<2>(c, make_run_plan(c), p));
+  Engine<2> by_grain(q, make_initial_state<2>(c, make_run_plan(c), q));
   const double L = p.container.length(0);
   int wraps = 0, mirrored = 0;
   std::vector<double> x_before(vector.state().size());
@@ -873,8 +874,8 @@ std::vector<Vec2> run_default_2d(std::uint64_t seed, int threads, int steps, std
   c.run.seed = seed;
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
-  EngineParams<2> p = make_engine_params<2>(c);
-  Engine<2> e(p, make_initial_state<2>(c, p));
+  EngineParams<2> p = make_engine_params<2>(c, make_run_plan(c));
+  Engine<2> e(p, make_initial_state<2>(c, make_run_plan(c), p));
   e.advance(steps);
   omp_set_num_threads(saved);
   if (team_steps) *team_steps = e.timings().team_steps;

@@ -185,13 +185,8 @@ void expect_same_checkpoint(const fs::path& a_file, const fs::path& b_file) {
   EXPECT_TRUE(same_bits(a.state.inv_mass, b.state.inv_mass));
   EXPECT_TRUE(same_bits(a.state.species, b.state.species));
   EXPECT_TRUE(same_bits(a.state.id, b.state.id));
-  EXPECT_TRUE(same_bits(a.profile.large, b.profile.large));
-  EXPECT_TRUE(same_bits(a.profile.small, b.profile.small));
-  EXPECT_EQ(a.profile.samples, b.profile.samples);
-  EXPECT_TRUE(same_bits(a.flow.sum_v, b.flow.sum_v));
-  EXPECT_TRUE(same_bits(a.flow.count, b.flow.count));
   EXPECT_EQ(a.csv_bytes, b.csv_bytes);
-  EXPECT_EQ(a.counters, b.counters);
+  EXPECT_EQ(a.blocks, b.blocks);  // every observer's sums, bit for bit
 }
 
 // Everything a run leaves, except run.json (times) and the checkpoint's start time.

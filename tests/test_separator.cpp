@@ -12,9 +12,10 @@
 #include "io/csv_reader.hpp"
 #include "core/errors.hpp"
 #include "io/xyz.hpp"
-#include "measure/outlet_tally.hpp"
+#include "measure/separator_summary.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/feed.hpp"
+#include "scenario/run_plan.hpp"
 #include "scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
@@ -54,9 +55,9 @@ TEST_P(Feed, InsertedGrainsNeverOverlapAndAFullRegionIsRefused) {
                                 "feed.rate=50", "run.settle_cycles=0"};
   if (!GetParam().empty()) sets.push_back(GetParam());
   const Config cfg = parse_config_string("", sets);
-  const EngineParams<2> params = make_engine_params<2>(cfg);
-  State<2> s = make_initial_state<2>(cfg, params);
-  Feeder<2> feeder(cfg, params);
+  const EngineParams<2> params = make_engine_params<2>(cfg, make_run_plan(cfg));
+  State<2> s = make_initial_state<2>(cfg, make_run_plan(cfg), params);
+  Feeder<2> feeder(cfg, make_run_plan(cfg), params);
   const double base_offset = 0.3;
   const auto per_cycle = static_cast<std::int64_t>(std::lround(1.0 / (cfg.base.frequency * cfg.run.dt)));
   std::size_t inserted = 0;

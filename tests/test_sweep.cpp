@@ -28,7 +28,7 @@
 #include "io/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "io/xyz.hpp"
-#include "measure/segregation_metrics.hpp"
+#include "app/run_metrics.hpp"
 #include "scenario/config_parse.hpp"
 #include "support/test_support.hpp"
 

@@ -9,11 +9,11 @@
 
 #include "app/bench.hpp"
 #include "app/run_driver.hpp"
+#include "app/run_setup.hpp"
 #include "engine/engine.hpp"
-#include "engine/team.hpp"
+#include "engine/threading.hpp"
 #include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
-#include "scenario/scenario.hpp"
 
 namespace granseg {
 
@@ -48,7 +48,7 @@ double peak_rss_mib() {
 template <int D>
 double time_steps(Engine<D>& engine, int threads, std::int64_t steps, BenchResult& r) {
   set_threads(threads);
-  if (Team::suits(threads)) r.hand_offs_ns.push_back(1e9 * Team::hand_off_seconds(threads, 2000));
+  if (team_suits(threads)) r.hand_offs_ns.push_back(1e9 * team_hand_off_seconds(threads, 2000));
   engine.reset_timings();
   const auto t0 = std::chrono::steady_clock::now();
   engine.advance(steps);
@@ -84,9 +84,8 @@ void finish(const Engine<D>& engine, const std::string& system, BenchResult& r) 
 template <int D>
 Engine<D> warmed_engine(const Config& cfg, int threads, std::int64_t warmup) {
   set_threads(threads);
-  auto params = make_engine_params<D>(cfg);
-  State<D> s = make_initial_state<D>(cfg, params);
-  Engine<D> engine(std::move(params), std::move(s));
+  RunSetup<D> setup = make_run_setup<D>(cfg);
+  Engine<D> engine(std::move(setup.params), std::move(setup.initial));
   engine.advance(warmup);  // settling and the first driven cycles
   return engine;
 }

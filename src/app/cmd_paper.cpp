@@ -23,6 +23,7 @@
 #include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
+#include "scenario/run_plan.hpp"
 
 namespace granseg {
 namespace fs = std::filesystem;
@@ -588,7 +589,7 @@ void run_paper(const std::string& figure, bool quick, const fs::path& out_arg, i
       const auto share = radial || r.data.empty() ? std::nullopt : left_share(r.data, configs[k].system.width);
       const int n = static_cast<int>(r.runs.size()) + r.failed;
       md += fmt::format("| {} | {} ({:.3g}) | {}{} | {} | {} | {} | {} |", e.variants[k].name, configs[k].base.teeth,
-                        tooth_width(configs[k]), r.runs.size(), r.failed ? fmt::format(" ({} failed)", r.failed) : "",
+                        make_run_plan(configs[k]).tooth_width, r.runs.size(), r.failed ? fmt::format(" ({} failed)", r.failed) : "",
                         fmt_num(c.large.start), fmt_num(c.large.end), fmt_num(c.small.end),
                         fmt_num(c.large.end - c.small.end));
       if (!radial) md += fmt::format(" {} |", share ? fmt_num(*share) : "n/a");

@@ -44,7 +44,7 @@ fs::path pick(const std::map<long long, fs::path>& snaps, std::optional<double> 
 
 RenderScene2D scene_of(const Config& cfg, const fs::path& snapshot, double cycle) {
   const State<2> s = read_xyz<2>(snapshot, cfg.grains.density);
-  const EngineParams<2> p = make_engine_params<2>(cfg);
+  const EngineParams<2> p = make_engine_params<2>(cfg, make_run_plan(cfg));
   RenderScene2D scene;
   scene.width = cfg.system.width;
   scene.walls = cfg.system.sides == Sides::walls;
@@ -70,8 +70,9 @@ RenderScene2D scene_of(const Config& cfg, const fs::path& snapshot, double cycle
 // (the profile extruded along y), the base at its height at the snapshot's time.
 RenderScene3D scene3d_of(const Config& cfg, const fs::path& snapshot, double cycle) {
   const State<3> s = read_xyz<3>(snapshot, cfg.grains.density);
-  const EngineParams<3> p = make_engine_params<3>(cfg);
-  const bool cylinder = cfg.system.geometry == Geometry::cylinder;
+  const RunPlan plan = make_run_plan(cfg);
+  const EngineParams<3> p = make_engine_params<3>(cfg, plan);
+  const bool cylinder = plan.cylinder;
   RenderScene3D scene;
   scene.radius = 0.5 * cfg.system.width;
   scene.depth = cylinder ? 0.0 : cfg.system.depth;

@@ -40,9 +40,9 @@
 #include "io/atomic_file.hpp"
 #include "core/errors.hpp"
 #include "io/run_json.hpp"
-#include "measure/segregation_metrics.hpp"
+#include "app/run_metrics.hpp"
 #include "scenario/config_parse.hpp"
-#include "scenario/scenario.hpp"
+#include "scenario/run_plan.hpp"
 #include "scenario/sweep_parse.hpp"
 
 namespace granseg {
@@ -195,7 +195,7 @@ class Sweep {
       const Point& pt = points_[p];
       fs::create_directories(pt.dir);
       write_if_changed(pt.dir / "config.toml", to_toml(pt.cfg));
-      const Derived d = derive(pt.cfg);
+      const RunPlan d = make_run_plan(pt.cfg);
       const double cost = static_cast<double>(d.settle_steps + d.run_steps) * static_cast<double>(d.grains);
       for (int k = 0; k < runs_; ++k) {
         const fs::path rd = run_dir(p, k);

@@ -24,8 +24,7 @@ namespace granseg {
 template <int D>
 class Integrator {
  public:
-  // Grains that left through the container's openings, in the order they left.
-  struct Exit { int opening; Species species; std::uint64_t id; };
+  using Exit = GrainExit;
 
   // The half kicks and drift of grains, one step of length dt, towards a base at zb_next.
   // Sep: the separation (MinImage) for the displacements since the lists' build.

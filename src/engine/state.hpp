@@ -12,6 +12,13 @@ namespace granseg {
 
 enum class Species : std::uint8_t { small = 0, large = 1 };
 
+// A grain that left through one of the container's openings (the separator's outlets).
+struct GrainExit {
+  int opening;
+  Species species;
+  std::uint64_t id;
+};
+
 template <int D>
 struct State {
   std::vector<Vec<D>> pos, vel, force;

@@ -92,6 +92,13 @@ void CsvWriter::row_values(std::span<const double> cells) {
   finish_row(line, cells.size());
 }
 
+void CsvWriter::row_cells(std::span<const Cell> cells) {
+  std::string line;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    std::visit([&](const auto& v) { append_cell(line, i, v); }, cells[i]);
+  finish_row(line, cells.size());
+}
+
 void CsvWriter::append_text(std::string& line, std::string_view text) {
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) {
     line += text;

@@ -13,6 +13,8 @@
 
 #include <fmt/format.h>
 
+#include "core/row.hpp"
+
 namespace granseg {
 
 class CsvWriter {
@@ -38,6 +40,8 @@ class CsvWriter {
   }
   // A row of numbers only.
   void row_values(std::span<const double> cells);
+  // A row as the observers make it.
+  void row_cells(std::span<const Cell> cells);
 
   // Current size of the file in bytes (what a checkpoint records).
   std::uint64_t bytes() const { return bytes_; }

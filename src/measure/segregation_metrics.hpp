@@ -37,11 +37,9 @@
 // With periodic sides (no walls) all of them are NaN; extent and the purities are NaN
 // when direction is 0 or undefined, and a purity is NaN when its corner holds no grain.
 #include <cmath>
-#include <filesystem>
 #include <string>
 #include <vector>
 
-#include "scenario/config.hpp"
 
 namespace granseg {
 
@@ -64,7 +62,6 @@ struct MetricGeometry {
   bool walls = true;    // false with periodic sides
   double lo = 0, hi = 0;
 };
-MetricGeometry metric_geometry(const Config& cfg);
 
 // Centre-of-mass history in the coordinate u.
 struct ComHistory {
@@ -99,10 +96,5 @@ OutletPurity outlet_purity(const std::vector<GrainSample>& grains, const MetricG
 
 SegregationMetrics compute_metrics(const ComHistory& h, const std::vector<GrainSample>& final_grains,
                                    const MetricGeometry& g);
-
-// The metrics of a run directory: config.toml, series.csv and the last snapshot
-// (snapshots/NNNNNNNN.xyz with the largest cycle). InputError naming a missing or
-// malformed file.
-SegregationMetrics measure_run(const std::filesystem::path& run_dir);
 
 }  // namespace granseg

@@ -7,10 +7,14 @@
 
 namespace granseg {
 
+// A law gives its range, its force, and its stiffness: the effective spring constant
+// k_eff of a contact of two grains of diameter sigma, from which the contact lasts about
+// pi / sqrt(k_eff / m_eff) (the time-step check).
 template <class L>
 concept NormalLaw = requires(const L& law, double r, double sigma) {
   { law.cutoff_factor() } -> std::convertible_to<double>;  // range = cutoff_factor * sigma
   { law.magnitude(r, sigma) } -> std::convertible_to<double>;
+  { law.contact_stiffness(sigma) } -> std::convertible_to<double>;
 };
 
 // Truncated, shifted-free Lennard-Jones repulsion (WCA), the paper's law:
@@ -24,6 +28,8 @@ struct WcaLaw {
     const double s6 = s2 * s2 * s2;
     return 48.0 * epsilon / r * s6 * (s6 - 0.5);
   }
+  // The curvature of 4 eps [(s/r)^12 - (s/r)^6] at r = sigma.
+  double contact_stiffness(double sigma) const { return 456.0 * epsilon / (sigma * sigma); }
 };
 
 // Linear spring on the overlap: F = k (sigma - r) for r < sigma.
@@ -31,6 +37,7 @@ struct LinearLaw {
   double stiffness = 100.0;
   constexpr double cutoff_factor() const { return 1.0; }
   double magnitude(double r, double sigma) const { return stiffness * (sigma - r); }
+  double contact_stiffness(double /*sigma*/) const { return stiffness; }
 };
 
 // Hertzian contact: F = k (sigma - r)^(3/2) for r < sigma.
@@ -41,6 +48,8 @@ struct HertzLaw {
     const double overlap = sigma - r;
     return stiffness * overlap * std::sqrt(overlap);
   }
+  // The tangent dF/d(overlap) at an overlap of a tenth of sigma.
+  double contact_stiffness(double sigma) const { return 1.5 * stiffness * std::sqrt(0.1 * sigma); }
 };
 
 static_assert(NormalLaw<WcaLaw> && NormalLaw<LinearLaw> && NormalLaw<HertzLaw>);

@@ -1,6 +1,6 @@
 #pragma once
-// Reading, checking and writing the TOML run configuration (CONTRACT.md, "Config").
-// Every failure is an InputError whose one-line message names the key, e.g.
+// Reading, checking and writing the TOML run configuration. Every failure is an
+// InputError whose one-line message names the key, e.g.
 //   config: unknown key 'base.teth' (did you mean 'base.teeth'?)
 //   config: base.teeth must be an integer, got string "x"
 //   config: grains.large.fraction must be in [0, 1], got 1.5
@@ -8,9 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include <toml++/toml.h>  // Debian 12 ships toml++ v3 as toml.h only
-
 #include "scenario/config.hpp"
+#include "scenario/config_value.hpp"
 
 namespace granseg {
 
@@ -29,9 +28,9 @@ Config parse_config_file(const std::string& path, const std::vector<std::string>
 Config default_config();
 
 // Applies one `--set` override ("base.teeth=40", "contact.law=linear", "feed.x=[80,100]")
-// to a parsed TOML table. The value is read as a TOML value, or as a bare string when it
+// to a parsed document. The value is read as a TOML value, or as a bare string when it
 // is not one. Keys are checked later, by the parse, like any other key.
-void apply_set(toml::table& table, const std::string& key_eq_value);
+void apply_set(ConfigValue& document, const std::string& key_eq_value);
 
 // The fully resolved config as TOML, every section and key included; parsing it back
 // gives an identical Config. [feed] and [[outlets]] appear only when in use.
@@ -49,51 +48,13 @@ bool is_config_key(std::string_view dotted_key);
 // Throws the unknown-key InputError (with its suggestion) unless `dotted_key` is a key.
 void check_config_key(std::string_view dotted_key);
 
-// --- Derived numbers, shared with `granseg check` and the scenario builders ---
-
-// Mean grain diameter when sizes are uniform in [(1 - spread) d, d] for each species
-// and a number `fraction` of grains is large.
-double mean_diameter(const SpeciesConfig& small, const SpeciesConfig& large, double fraction,
-                     double spread);
-
-// Smallest grain diameter anywhere in the system (grains and feed).
-double smallest_diameter(const Config& config);
-
-// Grain mass for diameter d: density d^2 (2D discs) or density d^3 (3D spheres).
-double grain_mass(const Config& config, double d);
-
-// Horizontal area of the container floor (3D) or its width (2D): the measure the
-// layer count multiplies.
-double floor_measure(const Config& config);
-
-// Estimated number of free grains the generator makes: layers * width / d_mean (2D),
-// layers * floor area / d_mean^2 (3D).
-double estimated_grain_count(const Config& config);
-
-// Effective contact stiffness of two smallest grains under the config's contact law:
-// the spring constant (linear), the tangent stiffness at 10% overlap (Hertz), or the
-// WCA curvature at contact, 456 epsilon / sigma^2.
-double effective_stiffness(const Config& config);
-
-// Duration of a contact between two smallest grains, pi / sqrt(k_eff / m_eff) with
-// m_eff half the smallest grain's mass. run.dt must stay below a tenth of it.
-double contact_time(const Config& config);
-
-// Horizontal extent over which the base's teeth are laid: the box width, or the
-// cylinder's radius.
-double base_span(const Config& config);
-
-// Width of one tooth: base.tooth_width when set, else base_span / teeth.
-double tooth_width(const Config& config);
-
-// --- TOML text helpers, shared with the sweep parser ---
-
-// Shortest text that reads back as the same double, always with a '.' or exponent so
-// TOML reads it as a float ("180.0", "0.005", "1e+20").
-std::string format_toml_double(double v);
-
-// A TOML value as the text that appears after "key = " (strings quoted and escaped).
-std::string toml_value_text(const toml::node& node);
+// One row per config key, in config.toml's order: the dotted key, what it sets, its
+// allowed values and its default (as config.toml writes it; empty where it is not
+// written by default, as [feed]'s keys).
+struct ConfigKeyInfo {
+  std::string key, meaning, allowed, default_value;
+};
+std::vector<ConfigKeyInfo> config_key_table();
 
 // Reads a whole text file; failure is an InputError "cannot read WHAT 'path': reason".
 std::string read_input_file(const std::string& path, std::string_view what);

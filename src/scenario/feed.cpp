@@ -12,9 +12,9 @@
 namespace granseg {
 
 template <int D>
-Feeder<D>::Feeder(const Config& cfg, const EngineParams<D>& params)
+Feeder<D>::Feeder(const Config& cfg, const RunPlan& plan, const EngineParams<D>& params)
     : cfg_(cfg),
-      steps_per_cycle_(1.0 / (cfg.base.frequency * cfg.run.dt)),
+      steps_per_cycle_(plan.steps_per_cycle),
       base_top_(params.base.top()),
       base_diameter_(params.base.diameter) {}
 

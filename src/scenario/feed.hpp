@@ -5,8 +5,10 @@
 // (seed, feed, k x 64 + attempt), so a restarted run inserts exactly the same grains.
 #include <cstdint>
 
-#include "engine/engine.hpp"
+#include "engine/engine_params.hpp"
+#include "engine/state.hpp"
 #include "scenario/config.hpp"
+#include "scenario/run_plan.hpp"
 
 namespace granseg {
 
@@ -18,7 +20,7 @@ struct FeedCounters {
 template <int D>
 class Feeder {
  public:
-  Feeder(const Config& cfg, const EngineParams<D>& params);
+  Feeder(const Config& cfg, const RunPlan& plan, const EngineParams<D>& params);
 
   // Inserts every grain due by `step` (vibration steps, >= 0) that finds room; those
   // that do not are retried at the next step. Returns the number inserted.

@@ -1,74 +1,29 @@
 #include "scenario/scenario.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <numeric>
 
-#include "core/random.hpp"
 #include "core/errors.hpp"
-#include "io/xyz.hpp"
+#include "core/random.hpp"
+#include "scenario/contact_law.hpp"
 
 namespace granseg {
 namespace {
 
-double mean_size(const Config& c) {
-  const double shrink = 1.0 - 0.5 * c.grains.spread;  // mean of U[(1-spread) d, d]
-  return shrink * ((1.0 - c.grains.fraction) * c.grains.small.diameter +
-                   c.grains.fraction * c.grains.large.diameter);
-}
-
-double bed_area(const Config& c) {
-  if (c.system.dimension == 2) return c.system.width;
-  if (c.system.geometry == Geometry::cylinder) return std::numbers::pi * 0.25 * c.system.width * c.system.width;
-  return c.system.width * c.system.depth;
-}
-
-double largest_diameter(const Config& c) {
-  double d = std::max(c.grains.small.diameter, c.grains.large.diameter);
-  if (c.feed.enabled) d = std::max({d, c.feed.small.diameter, c.feed.large.diameter});
-  return d;
-}
-
-bool is_cylinder(const Config& c) { return c.system.dimension == 3 && c.system.geometry == Geometry::cylinder; }
-
-BaseProfile make_base(const Config& c) {
-  const bool cyl = is_cylinder(c);
-  const bool periodic = !cyl && c.system.sides == Sides::periodic;
-  const double span = cyl ? 0.5 * c.system.width : c.system.width;
-  BaseProfile b;
-  if (c.base.shape == BaseShape::flat) {
-    b = make_flat(span, c.base.grain_spacing, periodic);
-  } else {
-    SawtoothSpec spec;
-    spec.span = span;
-    spec.teeth = c.base.teeth;
-    spec.tooth_width = c.base.tooth_width;
-    spec.height = c.base.tooth_height;
-    spec.steep_fraction = c.base.steep_fraction;
-    spec.steep_first = cyl;  // steep faces look toward the axis: large grains go outward
-    spec.spacing = c.base.grain_spacing;
-    spec.periodic = periodic;
-    b = make_sawtooth(spec);
-  }
-  b.diameter = c.base.grain_diameter;
-  b.amplitude = c.base.amplitude;
-  b.frequency = c.base.frequency;
-  return b;
-}
-
-// Lattice sites in the horizontal plane (x in 2D; x, y in 3D), each at least
-// `a` from its neighbours and from the side walls.
+// Lattice sites in the horizontal plane (x in 2D; x, y in 3D), each at least `a` from
+// its neighbours and from the side walls.
 template <int D>
-std::vector<Vec<D>> horizontal_sites(const Config& c, double a) {
+std::vector<Vec<D>> horizontal_sites(const RunPlan& plan, double a) {
   std::vector<Vec<D>> sites;
-  const double W = c.system.width;
+  const double W = plan.width;
   if constexpr (D == 2) {
     const int nx = std::max(1, static_cast<int>(std::floor(W / a)));
     for (int k = 0; k < nx; ++k) sites.push_back(Vec<2>{{(k + 0.5) * W / nx, 0.0}});
-  } else if (is_cylinder(c)) {
+  } else if (plan.cylinder) {
     const double R = 0.5 * W - 0.5 * a;
     const int n = static_cast<int>(std::floor(R / a));
     for (int i = -n; i <= n; ++i)
@@ -76,19 +31,20 @@ std::vector<Vec<D>> horizontal_sites(const Config& c, double a) {
         if (std::hypot(i * a, j * a) <= R) sites.push_back(Vec<3>{{i * a, j * a, 0.0}});
   } else {
     const int nx = std::max(1, static_cast<int>(std::floor(W / a)));
-    const int ny = std::max(1, static_cast<int>(std::floor(c.system.depth / a)));
+    const int ny = std::max(1, static_cast<int>(std::floor(plan.depth / a)));
     for (int i = 0; i < nx; ++i)
-      for (int j = 0; j < ny; ++j)
-        sites.push_back(Vec<3>{{(i + 0.5) * W / nx, (j + 0.5) * c.system.depth / ny, 0.0}});
+      for (int j = 0; j < ny; ++j) sites.push_back(Vec<3>{{(i + 0.5) * W / nx, (j + 0.5) * plan.depth / ny, 0.0}});
   }
   return sites;
 }
 
+// A loose lattice above the base (spacing 1.02 x the largest diameter, filled bottom-up),
+// species assigned by a seeded random permutation, sizes and small velocities random.
 template <int D>
-State<D> generate(const Config& c, const EngineParams<D>& p, const Derived& dv) {
-  const double a = 1.02 * largest_diameter(c);
-  const auto sites = horizontal_sites<D>(c, a);
-  const std::size_t n = dv.grains;
+State<D> generate(const Config& c, const RunPlan& plan, const EngineParams<D>& p) {
+  const double a = 1.02 * plan.largest_diameter;
+  const auto sites = horizontal_sites<D>(plan, a);
+  const std::size_t n = plan.grains;
   const std::size_t rows = (n + sites.size() - 1) / sites.size();
   const double z0 = p.base.top() + 0.5 * p.base.diameter + 0.5 * a + 0.05;
   const double ztop = z0 + static_cast<double>(rows - 1) * a;
@@ -104,7 +60,7 @@ State<D> generate(const Config& c, const EngineParams<D>& p, const Derived& dv) 
   for (std::size_t k = 0; k < n; ++k) key[k] = uniform(c.run.seed, Stream::species, k);
   std::stable_sort(order.begin(), order.end(), [&](auto x, auto y) { return key[x] < key[y]; });
   std::vector<char> large(n, 0);
-  for (std::size_t k = 0; k < dv.large; ++k) large[order[k]] = 1;
+  for (std::size_t k = 0; k < plan.large; ++k) large[order[k]] = 1;
 
   State<D> s;
   for (std::size_t k = 0; k < n; ++k) {
@@ -123,8 +79,10 @@ State<D> generate(const Config& c, const EngineParams<D>& p, const Derived& dv) 
   return s;
 }
 
+// An [initial] file's grains must lie in the container and may not overlap by more
+// than a quarter of their size.
 template <int D>
-void check_initial(const Config& c, const EngineParams<D>& p, const State<D>& s, const std::string& file) {
+void check_initial(const EngineParams<D>& p, const State<D>& s, const std::string& file) {
   if (s.size() == 0) throw InputError(fmt::format("{}: no grains", file));
   const auto& box = p.container;
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -136,11 +94,9 @@ void check_initial(const Config& c, const EngineParams<D>& p, const State<D>& s,
     if constexpr (D == 3)
       if (box.cylinder && std::hypot(r[0], r[1]) > box.radius) inside = false;
     if (!inside)
-      throw InputError(fmt::format("{}: grain {} at ({}) lies outside the container", file, i,
-                                   fmt::join(r.c, ", ")));
+      throw InputError(fmt::format("{}: grain {} at ({}) lies outside the container", file, i, fmt::join(r.c, ", ")));
   }
-  // Overlaps: O(N^2) is fine for a one-off check of an input file of modest size;
-  // above that, a coarse sort along x keeps it near-linear.
+  // Overlaps: a coarse sort along x keeps the pairwise check near-linear.
   std::vector<std::uint32_t> idx(s.size());
   std::iota(idx.begin(), idx.end(), 0u);
   std::sort(idx.begin(), idx.end(), [&](auto x, auto y) { return s.pos[x][0] < s.pos[y][0]; });
@@ -151,106 +107,114 @@ void check_initial(const Config& c, const EngineParams<D>& p, const State<D>& s,
       if (s.pos[j][0] - s.pos[i][0] > dmax && !box.periodic(0)) break;
       const double sigma = 0.5 * (s.diameter[i] + s.diameter[j]);
       if (norm(box.separation(s.pos[i], s.pos[j])) < 0.75 * sigma)
-        throw InputError(fmt::format("{}: grains {} and {} overlap by more than 25% of their size",
-                                     file, i, j));
+        throw InputError(fmt::format("{}: grains {} and {} overlap by more than 25% of their size", file, i, j));
     }
-  (void)c;
+}
+
+// The separator's floor outlets are holes in the base: the base grains over them go.
+BaseProfile without_floor_outlets(BaseProfile base, const Config& c) {
+  for (const auto& o : c.outlets) {
+    if (o.wall != OutletWall::floor) continue;
+    BaseProfile kept = base;
+    kept.s.clear();
+    kept.z.clear();
+    for (std::size_t k = 0; k < base.size(); ++k)
+      if (base.s[k] < o.lo || base.s[k] > o.hi) {
+        kept.s.push_back(base.s[k]);
+        kept.z.push_back(base.z[k]);
+      }
+    base = std::move(kept);
+  }
+  return base;
 }
 
 }  // namespace
 
-std::int64_t steps_for_cycles(const Config& cfg, double cycles) {
-  return std::llround(cycles / (cfg.base.frequency * cfg.run.dt));
-}
-
-Derived derive(const Config& c) {
-  Derived d;
-  const double w = 2.0 * std::numbers::pi * c.base.frequency;
-  d.gamma = c.gravity.g > 0 ? w * w * c.base.amplitude / c.gravity.g : INFINITY;
-  d.steps_per_cycle = 1.0 / (c.base.frequency * c.run.dt);
-  d.settle_steps = steps_for_cycles(c, c.run.settle_cycles);
-  d.run_steps = steps_for_cycles(c, c.run.cycles);
-  d.mean_diameter = mean_size(c);
-  d.bed_area = bed_area(c);
-  const double per = c.system.dimension == 2 ? d.mean_diameter : d.mean_diameter * d.mean_diameter;
-  d.grains = static_cast<std::size_t>(std::llround(c.grains.layers * d.bed_area / per));
-  d.large = static_cast<std::size_t>(std::llround(c.grains.fraction * static_cast<double>(d.grains)));
-  d.small = d.grains - d.large;
-  d.base_grains = make_base(c).size();
-  const double span = is_cylinder(c) ? 0.5 * c.system.width : c.system.width;
-  d.tooth_width = c.base.tooth_width > 0 ? c.base.tooth_width : span / c.base.teeth;
-  return d;
+BaseProfile make_base(const Config& c, const RunPlan& plan) {
+  const bool periodic = plan.periodic_sides;
+  BaseProfile b;
+  if (c.base.shape == BaseShape::flat) {
+    b = make_flat(plan.base_span, c.base.grain_spacing, periodic);
+  } else {
+    SawtoothSpec spec;
+    spec.span = plan.base_span;
+    spec.teeth = c.base.teeth;
+    spec.tooth_width = c.base.tooth_width;
+    spec.height = c.base.tooth_height;
+    spec.steep_fraction = c.base.steep_fraction;
+    spec.steep_first = plan.cylinder;  // steep faces toward the axis
+    spec.spacing = c.base.grain_spacing;
+    spec.periodic = periodic;
+    b = make_sawtooth(spec);
+  }
+  b.diameter = c.base.grain_diameter;
+  b.amplitude = c.base.amplitude;
+  b.frequency = c.base.frequency;
+  return b;
 }
 
 template <int D>
-EngineParams<D> make_engine_params(const Config& c) {
+EngineParams<D> make_engine_params(const Config& c, const RunPlan& plan) {
   EngineParams<D> p;
-  switch (c.contact.law) {
-    case ContactLaw::wca: p.law = WcaLaw{c.contact.epsilon}; break;
-    case ContactLaw::linear: p.law = LinearLaw{c.contact.stiffness}; break;
-    case ContactLaw::hertz: p.law = HertzLaw{c.contact.stiffness}; break;
-  }
+  p.law = make_law(c.contact);
   p.damping = {c.contact.gamma_n, c.contact.gamma_s, c.contact.mu, c.contact.transverse};
   p.g = c.gravity.g;
   p.dt = c.run.dt;
   p.skin = c.run.skin;
   p.settle_drag = c.run.settle_drag;
-  p.max_diameter = largest_diameter(c);
-  p.base = make_base(c);
+  p.max_diameter = plan.largest_diameter;
+  p.base = without_floor_outlets(make_base(c, plan), c);
   auto& box = p.container;
   const double W = c.system.width;
-  const Boundary side = c.system.sides == Sides::periodic ? Boundary::periodic : Boundary::walls;
-  if (is_cylinder(c)) {
+  if (plan.cylinder) {
     box.cylinder = true;
     box.radius = 0.5 * W;
-    for (int a = 0; a < 2; ++a) { box.lo[a] = -0.5 * W; box.hi[a] = 0.5 * W; box.kind[a] = Boundary::open; }
-    p.mapping = BaseMapping::radial;
+    for (int a = 0; a < 2; ++a) {
+      box.lo[a] = -0.5 * W;
+      box.hi[a] = 0.5 * W;
+      box.kind[a] = Boundary::open;
+    }
   } else {
-    box.lo[0] = 0; box.hi[0] = W; box.kind[0] = side;
-    if constexpr (D == 3) { box.lo[1] = 0; box.hi[1] = c.system.depth; box.kind[1] = Boundary::periodic; }
-    if (side == Boundary::periodic) p.base_period = W;
+    box.lo[0] = 0;
+    box.hi[0] = W;
+    box.kind[0] = plan.periodic_sides ? Boundary::periodic : Boundary::walls;
+    if constexpr (D == 3) {
+      box.lo[1] = 0;
+      box.hi[1] = c.system.depth;
+      box.kind[1] = Boundary::periodic;
+    }
+    if (plan.periodic_sides) p.base_period = W;
   }
+  p.mapping = plan.cylinder ? BaseMapping::radial : BaseMapping::planar;  // the grooves follow the geometry
   // The separator's outlets: openings in a side wall, or a hole in the base.
   for (const auto& o : c.outlets) {
     const int where = o.wall == OutletWall::left ? 0 : o.wall == OutletWall::right ? 1 : 2;
     box.openings.push_back({where, o.lo, o.hi});
-    if (where == 2) {
-      BaseProfile kept = p.base;
-      kept.s.clear();
-      kept.z.clear();
-      for (std::size_t k = 0; k < p.base.size(); ++k)
-        if (p.base.s[k] < o.lo || p.base.s[k] > o.hi) {
-          kept.s.push_back(p.base.s[k]);
-          kept.z.push_back(p.base.z[k]);
-        }
-      p.base = std::move(kept);
-    }
   }
-  // Below the base's lowest reach a grain has fallen through it.
-  box.lo[D - 1] = -1.5;
+  box.lo[D - 1] = RunPlan::kFloorZ;
   box.hi[D - 1] = c.system.height;
   box.kind[D - 1] = Boundary::open;
   return p;
 }
 
 template <int D>
-State<D> make_initial_state(const Config& c, const EngineParams<D>& p) {
-  const Derived dv = derive(c);
+State<D> make_initial_state(const Config& c, const RunPlan& plan, const EngineParams<D>& p,
+                            std::optional<State<D>> from_file) {
   State<D> s;
-  if (!c.initial.file.empty()) {
-    s = read_xyz<D>(c.initial.file, c.grains.density);
-    check_initial<D>(c, p, s, c.initial.file);
+  if (from_file) {
+    s = std::move(*from_file);
+    check_initial<D>(p, s, c.initial.file);
   } else {
-    s = generate<D>(c, p, dv);
+    s = generate<D>(c, plan, p);
   }
-  s.step = -dv.settle_steps;
+  s.step = -plan.settle_steps;
   s.time = static_cast<double>(s.step) * c.run.dt;
   return s;
 }
 
-template EngineParams<2> make_engine_params<2>(const Config&);
-template EngineParams<3> make_engine_params<3>(const Config&);
-template State<2> make_initial_state<2>(const Config&, const EngineParams<2>&);
-template State<3> make_initial_state<3>(const Config&, const EngineParams<3>&);
+template EngineParams<2> make_engine_params<2>(const Config&, const RunPlan&);
+template EngineParams<3> make_engine_params<3>(const Config&, const RunPlan&);
+template State<2> make_initial_state<2>(const Config&, const RunPlan&, const EngineParams<2>&, std::optional<State<2>>);
+template State<3> make_initial_state<3>(const Config&, const RunPlan&, const EngineParams<3>&, std::optional<State<3>>);
 
 }  // namespace granseg

@@ -1,37 +1,37 @@
 #pragma once
-// Config -> initial state and engine parameters: builds the grains, the base and the
-// container the paper describes. Derived numbers (grain counts, Gamma, steps per
-// cycle) are computed here once, for `granseg check` and the run directory.
-#include <cstdint>
+// Config -> the engine's parameters and the initial grains: the base, the container and
+// the bed the paper describes.
+#include <optional>
 #include <string>
 
-#include "engine/engine.hpp"
+#include "engine/engine_params.hpp"
 #include "engine/state.hpp"
 #include "scenario/config.hpp"
+#include "scenario/run_plan.hpp"
 
 namespace granseg {
 
-struct Derived {
-  double gamma = 0;            // (2 pi f)^2 A / g
-  double steps_per_cycle = 0;  // 1 / (f dt)
-  std::int64_t settle_steps = 0, run_steps = 0;
-  std::size_t grains = 0, large = 0, small = 0, base_grains = 0;
-  double mean_diameter = 0;
-  double tooth_width = 0;
-  double bed_area = 0;         // 2D: width; 3D: base area (for the layer count)
-};
-
-Derived derive(const Config& cfg);
-
-// Steps from the start of vibration to `cycles` cycles (rounded to whole steps).
-std::int64_t steps_for_cycles(const Config& cfg, double cycles);
+// The base profile: sawtooth or flat, over the box width (its steep edges on the +x
+// side of each tooth) or the cylinder's radius (mirrored: the steep faces look toward
+// the axis, so that large grains go outward, as in the paper's Fig. 5).
+BaseProfile make_base(const Config& cfg, const RunPlan& plan);
 
 template <int D>
-EngineParams<D> make_engine_params(const Config& cfg);
+EngineParams<D> make_engine_params(const Config& cfg, const RunPlan& plan);
 
-// The generated (or, with [initial] file, the read) initial state, positioned for
-// the settling period: its step counter starts at -settle_steps.
+// The initial grains, positioned for the settling period (the step counter starts at
+// -settle_steps): generated from the config, or `from_file` (the grains of an [initial]
+// file, read by the caller) after checking that they lie in the container and do not
+// overlap by more than a quarter of their size (InputError naming `file` otherwise).
 template <int D>
-State<D> make_initial_state(const Config& cfg, const EngineParams<D>& params);
+State<D> make_initial_state(const Config& cfg, const RunPlan& plan, const EngineParams<D>& params,
+                            std::optional<State<D>> from_file = std::nullopt);
+
+extern template EngineParams<2> make_engine_params<2>(const Config&, const RunPlan&);
+extern template EngineParams<3> make_engine_params<3>(const Config&, const RunPlan&);
+extern template State<2> make_initial_state<2>(const Config&, const RunPlan&, const EngineParams<2>&,
+                                               std::optional<State<2>>);
+extern template State<3> make_initial_state<3>(const Config&, const RunPlan&, const EngineParams<3>&,
+                                               std::optional<State<3>>);
 
 }  // namespace granseg

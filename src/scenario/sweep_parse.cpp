@@ -5,10 +5,10 @@
 #include <filesystem>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
+#include "scenario/toml_reader.hpp"
 
 namespace granseg {
 namespace {
@@ -36,20 +36,20 @@ std::string join_key(const std::string& prefix, std::string_view key) {
   return prefix.empty() ? std::string(key) : prefix + "." + std::string(key);
 }
 
-double number(const toml::node& n, const std::string& what) {
-  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-  if (const auto* f = n.as_floating_point(); f && std::isfinite(f->get())) return f->get();
-  fail("{} must be a number, got {}", what, toml_value_text(n));
+double number(const ConfigValue& n, const std::string& what) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(*i);
+  if (const auto* f = n.as_floating(); f && std::isfinite(*f)) return *f;
+  fail("{} must be a number, got {}", what, toml_text(n));
 }
 
-bool is_range_table(const toml::table& t) { return t.contains("from") || t.contains("to") || t.contains("step"); }
+bool is_range_table(const ConfigValue& t) { return t.contains("from") || t.contains("to") || t.contains("step"); }
 
 // Range values as --set text: integers when from, to and step all are, else floats
 // rounded to 12 digits so 1.1 + 2 * 0.1 reads "1.3", not "1.3000000000000003".
-std::vector<std::string> range_axis(const toml::table& t, const std::string& key) {
-  for (auto&& [k, v] : t)
-    if (k.str() != "from" && k.str() != "to" && k.str() != "step")
-      fail("[axes] {}: unknown range key '{}' (expected from, to, step)", key, k.str());
+std::vector<std::string> range_axis(const ConfigValue& t, const std::string& key) {
+  for (const auto& k : t.keys())
+    if (k != "from" && k != "to" && k != "step")
+      fail("[axes] {}: unknown range key '{}' (expected from, to, step)", key, k);
   for (const char* part : {"from", "to", "step"})
     if (!t.contains(part)) fail("[axes] {}: a range needs from, to and step; '{}' is missing", key, part);
   const double from = number(*t.get("from"), "[axes] " + key + ".from");
@@ -69,68 +69,69 @@ std::vector<std::string> range_axis(const toml::table& t, const std::string& key
   return out;
 }
 
-std::vector<std::string> list_axis(const toml::array& a, const std::string& key) {
-  if (a.empty()) fail("[axes] {} is an empty list", key);
+std::vector<std::string> list_axis(const ConfigValue& a, const std::string& key) {
+  if (a.items().empty()) fail("[axes] {} is an empty list", key);
   std::vector<std::string> out;
-  for (const auto& v : a) out.push_back(toml_value_text(v));
+  for (const auto& v : a.items()) out.push_back(toml_text(v));
   return out;
 }
 
 // [set]: quoted dotted keys, or nested tables when the keys were written unquoted.
-void read_sets(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
-  for (auto&& [k, v] : t) {
-    const std::string key = join_key(prefix, k.str());
+void read_sets(const ConfigValue& t, const std::string& prefix, std::vector<std::string>& out) {
+  for (std::size_t i = 0; i < t.keys().size(); ++i) {
+    const ConfigValue& v = t.values()[i];
+    const std::string key = join_key(prefix, t.keys()[i]);
     if (v.is_table() && !is_config_key(key)) {
-      read_sets(*v.as_table(), key, out);
+      read_sets(v, key, out);
       continue;
     }
     check_key(key, "set");
-    out.push_back(key + "=" + toml_value_text(v));
+    out.push_back(key + "=" + toml_text(v));
   }
 }
 
 using Axes = std::vector<std::pair<std::string, std::vector<std::string>>>;
 
-void read_axes(const toml::table& t, const std::string& prefix, Axes& out) {
-  for (auto&& [k, v] : t) {
-    const std::string key = join_key(prefix, k.str());
-    if (v.is_table() && !is_range_table(*v.as_table()) && !is_config_key(key)) {
-      read_axes(*v.as_table(), key, out);
+void read_axes(const ConfigValue& t, const std::string& prefix, Axes& out) {
+  for (std::size_t i = 0; i < t.keys().size(); ++i) {
+    const ConfigValue& v = t.values()[i];
+    const std::string key = join_key(prefix, t.keys()[i]);
+    if (v.is_table() && !is_range_table(v) && !is_config_key(key)) {
+      read_axes(v, key, out);
       continue;
     }
     check_key(key, "axes");
     if (std::any_of(out.begin(), out.end(), [&](const auto& axis) { return axis.first == key; }))
       fail("[axes] {} is given twice", key);
-    if (const auto* a = v.as_array())
-      out.emplace_back(key, list_axis(*a, key));
-    else if (const auto* r = v.as_table())
-      out.emplace_back(key, range_axis(*r, key));
+    if (v.is_array())
+      out.emplace_back(key, list_axis(v, key));
+    else if (v.is_table())
+      out.emplace_back(key, range_axis(v, key));
     else
-      fail("[axes] {} must be a list or {{from, to, step}}, got {}", key, toml_value_text(v));
+      fail("[axes] {} must be a list or {{from, to, step}}, got {}", key, toml_text(v));
   }
 }
 
-int read_runs(const toml::node* n) {
+int read_runs(const ConfigValue* n) {
   if (!n) return 1;
   const auto* i = n->as_integer();
-  if (!i || i->get() < 1 || i->get() > 1000000)
-    fail("runs must be an integer in [1, 1000000], got {}", toml_value_text(*n));
-  return static_cast<int>(i->get());
+  if (!i || *i < 1 || *i > 1000000) fail("runs must be an integer in [1, 1000000], got {}", toml_text(*n));
+  return static_cast<int>(*i);
 }
 
-std::string read_config_path(const toml::node* n, const std::string& base_dir) {
+std::string read_config_path(const ConfigValue* n, const std::string& base_dir) {
   if (!n) return {};
   const auto* s = n->as_string();
-  if (!s || s->get().empty()) fail("config must be a file name, got {}", toml_value_text(*n));
-  const std::filesystem::path p(s->get());
+  if (!s || s->empty()) fail("config must be a file name, got {}", toml_text(*n));
+  const std::filesystem::path p(*s);
   if (p.is_absolute() || base_dir.empty()) return p.string();
   return (std::filesystem::path(base_dir) / p).lexically_normal().string();
 }
 
-const toml::table* section(const toml::table& t, std::string_view name) {
-  const toml::node* n = t.get(name);
-  if (n && !n->is_table()) fail("{} must be a table, got {}", name, toml_value_text(*n));
-  return n ? n->as_table() : nullptr;
+const ConfigValue* section(const ConfigValue& t, std::string_view name) {
+  const ConfigValue* n = t.get(name);
+  if (n && !n->is_table()) fail("{} must be a table, got {}", name, toml_text(*n));
+  return n;
 }
 
 }  // namespace
@@ -148,20 +149,12 @@ std::vector<double> range_values(double from, double to, double step, std::strin
   return out;
 }
 
-SweepSpec parse_sweep_string(std::string_view toml_text, const std::string& base_dir,
+SweepSpec parse_sweep_string(std::string_view text, const std::string& base_dir,
                              const std::string& source_name) {
-  toml::table t;
-  try {
-    t = toml::parse(toml_text, source_name);
-  } catch (const toml::parse_error& e) {
-    std::string what(e.description());
-    std::replace(what.begin(), what.end(), '\n', ' ');
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name, e.source().begin.line,
-                                 e.source().begin.column, what));
-  }
-  for (auto&& [k, v] : t)
-    if (k.str() != "runs" && k.str() != "config" && k.str() != "set" && k.str() != "axes")
-      fail("unknown key '{}' (expected runs, config, [set], [axes])", k.str());
+  const ConfigValue t = parse_toml(text, source_name);
+  for (const auto& k : t.keys())
+    if (k != "runs" && k != "config" && k != "set" && k != "axes")
+      fail("unknown key '{}' (expected runs, config, [set], [axes])", k);
   SweepSpec spec;
   spec.runs = read_runs(t.get("runs"));
   spec.config_path = read_config_path(t.get("config"), base_dir);

@@ -148,9 +148,6 @@ void checkpoint_one(std::string_view bytes) {
               c.state.torque.size() == n && c.state.diameter.size() == n && c.state.inv_mass.size() == n &&
               c.state.inv_inertia.size() == n && c.state.species.size() == n && c.state.id.size() == n,
           "decode_checkpoint: arrays of different lengths");
-  require(c.profile.large.size() == static_cast<std::size_t>(c.profile.bins) &&
-              c.flow.sum_v.size() == static_cast<std::size_t>(c.flow.bins),
-          "decode_checkpoint: observer sizes");
   // Encoding what was decoded gives a file that decodes to the same encoding.
   const std::string again = encode_checkpoint(c);
   require(checkpoint_dimension(again, "<fuzz:again>") == D, "re-encoded dimension");

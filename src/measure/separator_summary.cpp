@@ -1,30 +1,9 @@
-#include "measure/outlet_tally.hpp"
-
-#include <fmt/format.h>
+#include "measure/separator_summary.hpp"
 
 #include <algorithm>
-#include <cmath>
+#include <array>
 
 namespace granseg {
-
-std::vector<std::pair<std::string, double>> OutletTally::counters() const {
-  std::vector<std::pair<std::string, double>> out;
-  for (std::size_t k = 0; k < total.size(); ++k)
-    for (std::size_t s = 0; s < 2; ++s) {
-      out.emplace_back(fmt::format("outlet{}.{}.total", k, s), static_cast<double>(total[k][s]));
-      out.emplace_back(fmt::format("outlet{}.{}.interval", k, s), static_cast<double>(interval[k][s]));
-    }
-  return out;
-}
-
-void OutletTally::restore(const std::vector<std::pair<std::string, double>>& counters) {
-  for (const auto& [name, v] : counters)
-    for (std::size_t k = 0; k < total.size(); ++k)
-      for (std::size_t s = 0; s < 2; ++s) {
-        if (name == fmt::format("outlet{}.{}.total", k, s)) total[k][s] = static_cast<std::uint64_t>(v);
-        if (name == fmt::format("outlet{}.{}.interval", k, s)) interval[k][s] = static_cast<std::uint64_t>(v);
-      }
-}
 
 SeparatorSummary summarise_outlets(const std::vector<std::vector<double>>& rows, std::size_t outlets,
                                    double from_cycle, double to_cycle, double fed_small, double fed_large) {
