@@ -17,7 +17,7 @@ namespace {
 // drives the segregation is unchanged and only the distance to travel is shorter.
 struct Size {
   double width = 180;        // box of fig1-fig4 and laws
-  double flow_width = 90;    // periodic box of the flow profile ([lev01]'s 90, 10 teeth)
+  double flow_width = 90;    // periodic box of the flow profile (90 wide, 10 teeth)
   double cylinder = 180;     // fig5 diameter
   double cyl_tooth = 0;      // fig5 tooth width (0: radius / 11, the paper's 11 grooves)
   double layers = 8;         // nominal layers
@@ -40,9 +40,8 @@ Size size_of(PaperScale scale) {
     case PaperScale::full:
       return {};
     case PaperScale::quick:
-      // A width-90 run costs about 37 s of one core per 1000 cycles (2-core build
-      // machine); large grains of 1.4 (1.2) reach the wall in about 800 (2000+) cycles.
-      // fig3's 16 runs get the fewest cycles, as its curves have separated by 1000.
+      // Large grains of 1.4 (1.2) reach the wall of a width-90 box in about 800 (2000+)
+      // cycles; fig3's 16 runs get the fewest cycles, as its curves have separated by 1000.
       return {.width = 90, .cylinder = 60, .cyl_tooth = 8.2, .cycles = 1600, .fig2_cycles = 2000,
               .fig3_cycles = 1000, .fig4_cycles = 1600, .flow_cycles = 600, .cyl_cycles = 300, .sep_cycles = 2500,
               .runs = 2, .profile_every = 250, .flow_every = 100, .snapshot_every = 400};
@@ -63,10 +62,10 @@ int scaled_teeth(int paper_teeth, double paper_width, double width) {
 
 std::string num(double v) { return format_toml_double(v); }
 
-// Overrides every run of an experiment shares: size, length and output intervals.
-std::vector<std::string> common(const Size& s, double width, double cycles) {
+// Overrides every run of an experiment shares: size, layers, length and output intervals.
+std::vector<std::string> common(const Size& s, double width, double layers, double cycles) {
   return {"system.width=" + num(width),
-          "grains.layers=" + num(s.layers),
+          "grains.layers=" + num(layers),
           "run.cycles=" + num(cycles),
           "run.settle_cycles=" + num(s.settle),
           "output.series_every=" + num(s.series_every),
@@ -83,13 +82,141 @@ std::vector<std::string> plus(std::vector<std::string> a, const std::vector<std:
 
 // Box experiments with a bidisperse mixture: large diameter d, fraction 15%, and the
 // paper's `teeth` over 180 scaled to the box.
-std::vector<std::string> mixture(const Size& s, double cycles, double d, int teeth) {
-  return plus(common(s, s.width, cycles),
+std::vector<std::string> mixture(const Size& s, double layers, double cycles, double d, int teeth) {
+  return plus(common(s, s.width, layers, cycles),
               {"grains.large.diameter=" + num(d), "grains.large.fraction=0.15",
                fmt::format("base.teeth={}", scaled_teeth(teeth, 180, s.width))});
 }
 
 std::string dname(double d) { return fmt::format("{:.1f}", d); }
+
+// ---- Each experiment's runs at a scale: its width and cycles, and its variants ----
+
+void fig1(const Size& s, PaperScale, PaperExperiment& e) {
+  auto sets = mixture(s, s.layers, s.cycles, 1.4, 20);
+  sets.push_back("output.snapshot_every=" + num(s.cycles / 16));
+  e.variants.push_back({"run", sets, 1});
+  // The paper's stages 0, 1000, 2000, 4000, 16000 of 16000 cycles, scaled to the run.
+  for (double f : {0.0, 1.0 / 16, 2.0 / 16, 4.0 / 16, 1.0}) e.strip_cycles.push_back(f * s.cycles);
+}
+
+void fig2(const Size& s, PaperScale, PaperExperiment& e) {
+  e.cycles = s.fig2_cycles;
+  e.variants.push_back({"ensemble", mixture(s, s.layers, s.fig2_cycles, 1.2, 20), s.runs});
+}
+
+void fig3(const Size& s, PaperScale, PaperExperiment& e) {
+  e.cycles = s.fig3_cycles;
+  for (int teeth : {20, 40})
+    for (double d : {1.2, 1.3, 1.4, 1.5})
+      e.variants.push_back(
+          {fmt::format("d{}-teeth{}", dname(d), teeth), mixture(s, s.layers, s.fig3_cycles, d, teeth), s.runs});
+}
+
+void fig4(const Size& s, PaperScale scale, PaperExperiment& e) {
+  e.cycles = s.fig4_cycles;
+  // At reduced widths 2% of the grains is a handful of tracks; a larger share keeps the
+  // panels as readable as the paper's.
+  const double fraction = scale == PaperScale::full ? 0.02 : 0.06;
+  for (auto [d, teeth] : {std::pair{1.4, 20}, std::pair{1.2, 20}, std::pair{1.2, 80}}) {
+    auto sets = mixture(s, s.layers, s.fig4_cycles, d, teeth);
+    sets.push_back("output.trajectory_fraction=" + num(fraction));
+    sets.push_back("output.trajectory_every=" + num(s.trajectory_every));
+    e.variants.push_back({fmt::format("d{}-teeth{}", dname(d), teeth), sets, 1});
+  }
+}
+
+void flow(const Size& s, PaperScale, PaperExperiment& e) {
+  e.width = s.flow_width;
+  e.cycles = s.flow_cycles;
+  auto sets = plus(common(s, s.flow_width, s.layers, s.flow_cycles),
+                   {"grains.large.fraction=0", "system.sides=periodic",
+                    fmt::format("base.teeth={}", scaled_teeth(10, 90, s.flow_width))});
+  e.variants.push_back({"ensemble", sets, s.runs});
+}
+
+// Stiffnesses that give about the WCA overlap under the weight of the bed (~8 grains of
+// weight 5, F ~ 40; WCA then sits at 0.97 sigma): linear F = k x gives 0.027, Hertz
+// F = k x^1.5 gives 0.056. Both contacts then last about 0.05, ten steps of the default dt.
+void laws(const Size& s, PaperScale, PaperExperiment& e) {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> laws{
+      {"wca", {"contact.law=wca"}},
+      {"linear", {"contact.law=linear", "contact.stiffness=1500.0"}},
+      {"hertz", {"contact.law=hertz", "contact.stiffness=3000.0"}}};
+  for (const auto& [law, extra] : laws)
+    e.variants.push_back({law, plus(mixture(s, s.layers, s.cycles, 1.2, 20), extra), s.runs});
+}
+
+void fig5(const Size& s, PaperScale, PaperExperiment& e) {
+  e.width = s.cylinder;
+  e.cycles = s.cyl_cycles;
+  auto sets = plus(common(s, s.cylinder, s.cyl_layers, s.cyl_cycles),
+                   {"system.dimension=3", "system.geometry=cylinder", "grains.large.diameter=1.5",
+                    "grains.large.fraction=0.33", "contact.transverse=false", "base.teeth=11"});
+  if (s.cyl_tooth > 0) sets.push_back("base.tooth_width=" + num(s.cyl_tooth));
+  // Checkpoints every 50 cycles keep a killed paper-size run's loss small (a signal
+  // checkpoints at once).
+  sets.push_back("output.checkpoint_every=" + num(std::min(50.0, s.cyl_cycles)));
+  e.variants.push_back({"run", sets, 1});
+}
+
+// Rates per unit width as at the paper's width: 0.5, 1 and 2 grains per cycle over 180;
+// the bed starts at the paper's 8 layers. Large-outlet windows 3 high from mid-bed to the
+// top of the bed (surface near z = 10); the small outlet, 1.5 high, holds the bed up.
+void separator(const Size& s, PaperScale scale, PaperExperiment& e) {
+  e.cycles = s.sep_cycles;
+  const double w = s.width;
+  const double per = w / 180.0;
+  const bool tiny = scale == PaperScale::tiny;
+  const std::vector<double> rates = tiny ? std::vector<double>{2, 4} : std::vector<double>{0.5 * per, per, 2 * per};
+  const std::vector<double> heights = tiny ? std::vector<double>{3, 5} : std::vector<double>{5, 8, 11};
+  const double feed_half = std::max(2.0, w / 36.0);  // feed over the middle 1/18 of the box
+  for (double rate : rates)
+    for (double h : heights) {
+      auto sets = plus(mixture(s, tiny ? 3.0 : 8.0, s.sep_cycles, 1.4, 20),
+                       {fmt::format("feed.x=[{}, {}]", num(0.5 * w - feed_half), num(0.5 * w + feed_half)),
+                        "feed.rate=" + num(rate), "outlets.0.wall=\"left\"",
+                        fmt::format("outlets.0.z=[{}, {}]", num(h), num(h + 3.0)), "outlets.1.wall=\"right\"",
+                        "outlets.1.z=[2.0, 3.5]",
+                        "output.snapshot_every=" + num(std::max(1.0, std::round(s.sep_cycles / 50.0)))});
+      e.variants.push_back({fmt::format("rate{}-z{}", num(rate), num(h)), sets, 1});
+    }
+}
+
+// The experiments: name, what the paper's figure shows, how it is drawn, its runs.
+struct ExperimentEntry {
+  const char* name;
+  const char* caption;
+  PaperFigure figure;
+  void (*runs)(const Size&, PaperScale, PaperExperiment&);
+};
+
+constexpr ExperimentEntry kExperiments[] = {
+    {"fig1", "Fig. 1: snapshots of the segregation, 15% large grains of diameter 1.4, 20 teeth; large grains dark",
+     PaperFigure::strip, fig1},
+    {"fig2", "Fig. 2: concentration profiles of large (solid) and small (dashed) grains at several stages; large "
+             "diameter 1.2, 15%, 20 teeth",
+     PaperFigure::profiles, fig2},
+    {"fig3", "Fig. 3: centre of mass of the large grains against time for large diameters 1.2-1.5, 20 (solid) and "
+             "40 (dashed) teeth",
+     PaperFigure::com, fig3},
+    {"fig4", "Fig. 4: trajectories of 2% of the grains after segregation has ended, five points at 100-cycle "
+             "intervals (large black), for (1.4, 20), (1.2, 20), (1.2, 80)",
+     PaperFigure::trajectories, fig4},
+    {"fig5", "Fig. 5: 3D cylinder with 11 concentric grooves, large grains 1.5 at 33%, no transverse damping; large "
+             "grains should move outwards",
+     PaperFigure::cylinder, fig5},
+    {"flow", "Stratified flow: mean horizontal velocity against height for one grain size, periodic sides, width "
+             "90, 10 teeth",
+     PaperFigure::flow, flow},
+    {"laws", "Contact laws: the Fig. 2 system with WCA, linear and Hertzian repulsion; centre of mass of the large "
+             "grains against time",
+     PaperFigure::com, laws},
+    {"separator", "Separator: the device the paper proposes, fed continuously near the centre (15% large of "
+                  "diameter 1.4, 20 teeth), large outlet high on the left wall, small outlet low on the right; an "
+                  "operating sweep over feed rate and large-outlet height",
+     PaperFigure::separator, separator},
+};
 
 }  // namespace
 
@@ -103,132 +230,31 @@ const char* scale_name(PaperScale scale) {
 }
 
 const std::vector<std::string>& paper_experiment_names() {
-  static const std::vector<std::string> names{"fig1", "fig2", "fig3", "fig4", "fig5", "flow", "laws", "separator"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& e : kExperiments) n.emplace_back(e.name);
+    return n;
+  }();
   return names;
 }
 
 PaperExperiment paper_experiment(const std::string& name, PaperScale scale) {
-  const Size s = size_of(scale);
-  PaperExperiment e;
-  e.name = name;
-  e.scale = scale;
-  e.width = s.width;
-  e.cycles = s.cycles;
-  if (name == "fig1") {
-    e.caption = "Fig. 1: snapshots of the segregation, 15% large grains of diameter 1.4, 20 teeth; "
-                "large grains dark";
-    e.figure = PaperFigure::strip;
-    auto sets = mixture(s, s.cycles, 1.4, 20);
-    sets.push_back("output.snapshot_every=" + num(s.cycles / 16));
-    e.variants.push_back({"run", sets, 1});
-    // The paper's stages 0, 1000, 2000, 4000, 16000 of 16000 cycles, scaled to the run.
-    for (double f : {0.0, 1.0 / 16, 2.0 / 16, 4.0 / 16, 1.0}) e.strip_cycles.push_back(f * s.cycles);
-  } else if (name == "fig2") {
-    e.caption = "Fig. 2: concentration profiles of large (solid) and small (dashed) grains at "
-                "several stages; large diameter 1.2, 15%, 20 teeth";
-    e.figure = PaperFigure::profiles;
-    e.cycles = s.fig2_cycles;
-    e.variants.push_back({"ensemble", mixture(s, s.fig2_cycles, 1.2, 20), s.runs});
-  } else if (name == "fig3") {
-    e.caption = "Fig. 3: centre of mass of the large grains against time for large diameters "
-                "1.2-1.5, 20 (solid) and 40 (dashed) teeth";
-    e.figure = PaperFigure::com;
-    e.cycles = s.fig3_cycles;
-    for (int teeth : {20, 40})
-      for (double d : {1.2, 1.3, 1.4, 1.5})
-        e.variants.push_back(
-            {fmt::format("d{}-teeth{}", dname(d), teeth), mixture(s, s.fig3_cycles, d, teeth), s.runs});
-  } else if (name == "fig4") {
-    e.caption = "Fig. 4: trajectories of 2% of the grains after segregation has ended, five points at "
-                "100-cycle intervals (large black), for (1.4, 20), (1.2, 20), (1.2, 80)";
-    e.figure = PaperFigure::trajectories;
-    e.cycles = s.fig4_cycles;
-    // At reduced widths 2% of the grains is a handful of tracks; a larger share keeps
-    // the panels as readable as the paper's.
-    const double fraction = scale == PaperScale::full ? 0.02 : 0.06;
-    for (auto [d, teeth] : {std::pair{1.4, 20}, std::pair{1.2, 20}, std::pair{1.2, 80}}) {
-      auto sets = mixture(s, s.fig4_cycles, d, teeth);
-      sets.push_back("output.trajectory_fraction=" + num(fraction));
-      sets.push_back("output.trajectory_every=" + num(s.trajectory_every));
-      e.variants.push_back({fmt::format("d{}-teeth{}", dname(d), teeth), sets, 1});
-    }
-  } else if (name == "flow") {
-    e.caption = "Stratified flow: mean horizontal velocity against height for one grain size, "
-                "periodic sides, width 90, 10 teeth";
-    e.figure = PaperFigure::flow;
-    e.width = s.flow_width;
-    e.cycles = s.flow_cycles;
-    auto sets = plus(common(s, s.flow_width, s.flow_cycles),
-                     {"grains.large.fraction=0", "system.sides=periodic",
-                      fmt::format("base.teeth={}", scaled_teeth(10, 90, s.flow_width))});
-    e.variants.push_back({"ensemble", sets, s.runs});
-  } else if (name == "laws") {
-    e.caption = "Contact laws: the Fig. 2 system with WCA, linear and Hertzian repulsion; centre "
-                "of mass of the large grains against time";
-    e.figure = PaperFigure::com;
-    // Stiffnesses that give about the WCA overlap under the weight of the bed (~8
-    // grains of weight 5, F ~ 40; WCA then sits at 0.97 sigma): linear F = k x gives
-    // 0.027, Hertz F = k x^1.5 gives 0.056. Both contacts then last about 0.05, ten
-    // steps of the default dt. A stiffer Hertz spring (k = 8000, dt = 0.003125, overlap
-    // 0.03) left the bed barely fluidised and showed no segregation in the quick form.
-    const std::vector<std::pair<std::string, std::vector<std::string>>> laws{
-        {"wca", {"contact.law=wca"}},
-        {"linear", {"contact.law=linear", "contact.stiffness=1500.0"}},
-        {"hertz", {"contact.law=hertz", "contact.stiffness=3000.0"}}};
-    for (const auto& [law, extra] : laws)
-      e.variants.push_back({law, plus(mixture(s, s.cycles, 1.2, 20), extra), s.runs});
-  } else if (name == "fig5") {
-    e.caption = "Fig. 5: 3D cylinder with 11 concentric grooves, large grains 1.5 at 33%, no "
-                "transverse damping; large grains should move outwards";
-    e.figure = PaperFigure::cylinder;
-    e.width = s.cylinder;
-    e.cycles = s.cyl_cycles;
-    auto sets = common(s, s.cylinder, s.cyl_cycles);
-    sets[1] = "grains.layers=" + num(s.cyl_layers);
-    sets = plus(sets, {"system.dimension=3", "system.geometry=cylinder", "grains.large.diameter=1.5",
-                       "grains.large.fraction=0.33", "contact.transverse=false", "base.teeth=11"});
-    if (s.cyl_tooth > 0) sets.push_back("base.tooth_width=" + num(s.cyl_tooth));
-    // The paper-size cylinder takes about 2 hours per 500 cycles (16 s a cycle on 2
-    // threads): checkpoints every 50 cycles (~13 minutes there) keep a killed run's loss
-    // small (SIGTERM or Ctrl-C checkpoint at once).
-    sets.push_back("output.checkpoint_every=" + num(std::min(50.0, s.cyl_cycles)));
-    e.variants.push_back({"run", sets, 1});
-  } else if (name == "separator") {
-    e.caption = "Separator: the device the paper proposes, fed continuously near the centre (15% large of "
-                "diameter 1.4, 20 teeth), large outlet high on the left wall, small outlet low on the right; "
-                "an operating sweep over feed rate and large-outlet height";
-    e.figure = PaperFigure::separator;
-    e.cycles = s.sep_cycles;
-    // Rates per unit width as at the paper's width: 0.5, 1 and 2 grains per cycle over
-    // 180. The bed starts at the paper's 8 layers.
-    const double w = s.width;
-    const double per = w / 180.0;
-    const bool tiny = scale == PaperScale::tiny;
-    const std::vector<double> rates = tiny ? std::vector<double>{2, 4} : std::vector<double>{0.5 * per, per, 2 * per};
-    // Large-outlet windows 3 high, from mid-bed to the top of the 8-layer bed (surface
-    // near z = 10). A first sweep from a 4-layer start with the small outlet at z 2 - 4.5
-    // drained the bed to 3 - 4 layers, too thin for the stratified flow, and both
-    // products came out at about the feed's composition (docs/separator.md); the small
-    // outlet is now 1.5 high, so that it holds the bed up.
-    const std::vector<double> heights = tiny ? std::vector<double>{3, 5} : std::vector<double>{5, 8, 11};
-    const double feed_half = std::max(2.0, w / 36.0);  // feed over the middle 1/18 of the box
-    for (double rate : rates)
-      for (double h : heights) {
-        auto sets = mixture(s, s.sep_cycles, 1.4, 20);
-        sets[1] = "grains.layers=" + num(tiny ? 3.0 : 8.0);
-        sets = plus(sets, {fmt::format("feed.x=[{}, {}]", num(0.5 * w - feed_half), num(0.5 * w + feed_half)),
-                           "feed.rate=" + num(rate), "outlets.0.wall=\"left\"",
-                           fmt::format("outlets.0.z=[{}, {}]", num(h), num(h + 3.0)), "outlets.1.wall=\"right\"",
-                           "outlets.1.z=[2.0, 3.5]",
-                           "output.snapshot_every=" + num(std::max(1.0, std::round(s.sep_cycles / 50.0)))});
-        e.variants.push_back({fmt::format("rate{}-z{}", num(rate), num(h)), sets, 1});
-      }
-  } else {
-    std::string known;
-    for (const auto& n : paper_experiment_names()) known += (known.empty() ? "" : ", ") + n;
-    throw InputError(fmt::format("paper: unknown figure '{}' (known: {})", name, known));
+  for (const auto& entry : kExperiments) {
+    if (name != entry.name) continue;
+    const Size s = size_of(scale);
+    PaperExperiment e;
+    e.name = name;
+    e.caption = entry.caption;
+    e.figure = entry.figure;
+    e.scale = scale;
+    e.width = s.width;
+    e.cycles = s.cycles;
+    entry.runs(s, scale, e);
+    return e;
   }
-  return e;
+  std::string known;
+  for (const auto& n : paper_experiment_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError(fmt::format("paper: unknown figure '{}' (known: {})", name, known));
 }
 
 }  // namespace granseg
