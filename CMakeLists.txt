@@ -30,12 +30,10 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # auto: the highest level the build machine runs: x86-64-v4 (AVX-512: 32 vector registers,
-# and the force loop does 8 contacts per instruction; a one-thread saw2d bench took 0.938 of
-# the v3 build's time, whole process),
-# x86-64-v3 (AVX2: the force loop does 4 contacts per instruction) or x86-64-v2 (every
-# x86-64 CPU of the last 15 years: inline rounding and popcount). The results are the same
-# bits on every level (-ffp-contract=off below). Set x86-64-v2 for a binary that must run
-# on other, older machines.
+# the force loop does 8 contacts per instruction), x86-64-v3 (AVX2: 4 contacts per
+# instruction) or x86-64-v2 (every x86-64 CPU of the last 15 years). The results are the
+# same bits on every level (-ffp-contract=off below). Set x86-64-v2 for a binary that must
+# run on other, older machines.
 set(GRANSEG_ARCH "auto" CACHE STRING "x86-64 level to build for (auto, x86-64-v2, x86-64-v3, ...)")
 if(GRANSEG_ARCH STREQUAL "auto" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
   try_run(granseg_level_ran granseg_level_built ${CMAKE_BINARY_DIR}/cpu-level

@@ -1,8 +1,8 @@
 // What the machine lets two threads of one process do, apart from any simulation: the
-// figures that cap how much faster two threads can run a step than one. On the project's
-// 2-vCPU VMs the two-thread saw2d speed-up moved between 1.44x and 1.84x with the host's
-// state (README, "Development"); this program measures that state, so that a speed-up can
-// be read against it. It needs two CPUs. Three measurements:
+// figures that cap how much faster two threads can run a step than one. On a shared
+// virtual machine the speed-up of two threads moves with the host's state; this program
+// measures that state, so that a speed-up can be read against it. It needs two CPUs.
+// Three measurements:
 // 1. the team hand-off (engine/team.hpp): the round trip of an empty part, median, mean
 //    and 99th percentile (a step pays it at least once);
 // 2. stalls: a thread on each CPU reads the clock in a loop, both at once; the time lost
@@ -93,7 +93,7 @@ void stalls(double seconds) {
 }
 
 // A loop that loads and stores a 32 KiB array of the thread's own (the size of a Zen 3
-// core's first-level data cache), about 0.75 ms long on these VMs.
+// core's first-level data cache), a fraction of a millisecond long.
 double own_loop(std::vector<double>& a) {
   double x = 1.0;
   const std::size_t n = a.size();

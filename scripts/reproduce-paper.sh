@@ -5,7 +5,7 @@
 #
 # Safe to stop at any moment and to run again: `granseg paper` reuses finished runs and
 # resumes interrupted ones from their checkpoints, so the full set (about a day on a
-# 2-core machine) can be carried over several sittings. It runs from a copy of the
+# 2-core machine) can be carried on over several days. It runs from a copy of the
 # binary (build/granseg, or $GRANSEG when set), so rebuilding build/granseg meanwhile
 # does not break the runs in flight.
 set -euo pipefail
@@ -41,11 +41,9 @@ main() {
     [[ ${#quick[@]} -gt 0 ]] && suffix="-quick"
     out="runs/paper-$fig$suffix"
     echo "== $(date -u +%FT%TZ) granseg paper $fig ${quick[*]} -> $out"
-    # The 3D cylinder is one run on every core. libgomp spins at its barriers by default,
-    # and multi-threaded runs sharing the 2 cores with other work were found about 10x
-    # slower (session 2); a passive wait should cost it little (a step takes tens of
-    # milliseconds there, a wake-up microseconds), but that is not measured yet. The 2D
-    # runs use one thread each and are not affected.
+    # The 3D cylinder is one run on every core. Threads that spin while they wait starve
+    # each other when other work shares the cores, so it waits passively (a step takes
+    # tens of milliseconds there, a wake-up microseconds). The 2D runs use one thread each.
     env=()
     [[ $fig == fig5 && -z ${OMP_WAIT_POLICY:-} ]] && env=(OMP_WAIT_POLICY=PASSIVE)
     code=0

@@ -17,10 +17,10 @@ struct BenchResult {
   double rebuild_interval = 0, base_rebuild_interval = 0;
   double rss_mib = 0;
   double pairs_per_grain = 0, base_pairs_per_grain = 0;
-  // Where a team of threads ran the steps: its hand-off (Team::hand_off_seconds) just
+  // Where a team of threads ran the steps: its hand-off (team_hand_off_seconds) just
   // before each timed run or round, in ns, and their median (0 if no team ran). It says
-  // how much sharing a step between the CPUs cost at that moment (the two-thread speed
-  // on a VM moves with it).
+  // how much sharing a step between the CPUs cost at that moment; on a shared virtual
+  // machine the speed of several threads moves with it.
   std::vector<double> hand_offs_ns;
   double hand_off_ns = 0;
 };

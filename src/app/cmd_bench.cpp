@@ -20,8 +20,8 @@ namespace granseg {
 std::vector<std::string> bench_system_sets(const std::string& system) {
   if (system == "saw2d") return {};  // the paper's Fig. 2 system is the default config
   if (system == "cyl3d")
-    // The LAMMPS anchor's grooved cylinder: diameter 60, 8 layers, 33% large grains of
-    // 1.35-1.5, tooth width 8.2 (the paper's 11 grooves over radius 90).
+    // The grooved cylinder of the LAMMPS comparison (bench/lammps): diameter 60, 8 layers,
+    // 33% large grains of 1.35-1.5, tooth width 8.2 (the paper's 11 grooves over radius 90).
     return {"system.dimension=3", "system.geometry=cylinder", "system.width=60", "system.height=60",
             "grains.large.diameter=1.5", "grains.large.fraction=0.33", "base.tooth_width=8.2"};
   throw InputError(fmt::format("bench: unknown --system '{}' (known: saw2d, cyl3d)", system));

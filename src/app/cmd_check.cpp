@@ -28,8 +28,8 @@ void print_check(const Config& cfg, const std::string& source) {
   fmt::print("contact_time      = {:.4g}   (dt is {:.1f} steps of it)\n", d.contact_time, d.contact_time / cfg.run.dt);
   fmt::print("settle_steps      = {}\n", d.settle_steps);
   fmt::print("run_steps         = {}\n", d.run_steps);
-  // About 120 ns per grain-step on one core in 2D, three times that in 3D (granseg bench
-  // gives this machine's figure).
+  // A rough figure of 120 ns per grain-step in 2D and three times that in 3D, on one core;
+  // `granseg bench` measures this machine's.
   const double seconds = 120e-9 * static_cast<double>(d.grains) * static_cast<double>(d.settle_steps + d.run_steps) *
                          (cfg.system.dimension == 3 ? 3.0 : 1.0);
   fmt::print("estimated_time    = {:.0f} s on one core\n", seconds);

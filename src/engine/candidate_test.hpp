@@ -1,11 +1,10 @@
 #pragma once
 // The neighbour-list build's inner test: which grains of one run of cell-grid slots are
 // a row's partners (a higher index, and within reach: the interaction range plus the
-// skin): a third of the scan's samples in a one-thread profile (session 13). With AVX-512
-// it takes eight candidates to an instruction (saw2d, one thread: the grain-list build
-// went from 20.4% to 15.8% of the run's samples), with AVX2 four. All versions make the same decisions from the same IEEE operations
-// in the same order (no fused multiply-adds: the build has -ffp-contract=off), so the
-// lists do not depend on which one the machine runs.
+// skin), the largest part of a list build. With AVX-512 it takes eight candidates to an
+// instruction, with AVX2 four. All versions make the same decisions from the same IEEE
+// operations in the same order (no fused multiply-adds: the build has -ffp-contract=off),
+// so the lists do not depend on which one the machine runs.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>

@@ -5,11 +5,9 @@
 //
 // Cells are numbered with the last axis fastest. Along the last axis (the height, for
 // the grains) the grid covers only the cells the points occupy at the bin, unless that
-// axis is periodic: on saw2d the grains held cells 2 - 9 of the container's 61 at a bin
-// sampled mid-run, and the empty cells cost memory and cache in every bin. A cell's neighbours are
-// worked out from a table of its column's neighbour columns, not stored per cell. (A
-// grid of the whole container with a table of each cell's neighbours put the 10^5-grain
-// bench's peak at 91 MiB; this, at 57 MiB, and 0.94 of its time.)
+// axis is periodic: a bed fills a few layers of a tall container, and empty cells would
+// cost memory and cache in every bin. A cell's neighbours are worked out from a table of
+// its column's neighbour columns, not stored per cell, for the same reason.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -161,8 +159,7 @@ class CellGrid {
   }
 
   // The same bin shared by `threads` threads, each binning its own share of the points
-  // (on saw2d a bin on one thread was 2.6% of a two-thread run's time, the other thread
-  // waiting through it). Call prepare_bin on one thread first, then bin_share on every
+  // (a bin on one thread would keep the others waiting through it). Call prepare_bin on one thread first, then bin_share on every
   // thread t of the `threads` (at most as many as prepared) with its share, points
   // lo .. hi - 1 (the shares in thread order, together 0 .. count - 1), and barrier() a
   // barrier of all of them. The result is the one-thread bin's, bit for bit. Returns at a

@@ -1,8 +1,6 @@
 #pragma once
 // What the engine is given: the contact law and damping, gravity, the time step, the
 // neighbour lists' skin, the container and the base.
-#include <variant>
-
 #include "geometry/base_map.hpp"
 #include "geometry/base_profile.hpp"
 #include "geometry/container.hpp"
@@ -10,12 +8,6 @@
 #include "model/normal_laws.hpp"
 
 namespace granseg {
-
-using AnyLaw = std::variant<WcaLaw, LinearLaw, HertzLaw>;
-
-inline double cutoff_factor(const AnyLaw& law) {
-  return std::visit([](const auto& l) { return l.cutoff_factor(); }, law);
-}
 
 template <int D>
 struct EngineParams {

@@ -4,6 +4,7 @@
 // of (r, sigma); the loops that apply them live in engine/.
 #include <cmath>
 #include <concepts>
+#include <variant>
 
 namespace granseg {
 
@@ -53,5 +54,12 @@ struct HertzLaw {
 };
 
 static_assert(NormalLaw<WcaLaw> && NormalLaw<LinearLaw> && NormalLaw<HertzLaw>);
+
+// Every law, for the engine to hold one of them (its force loops are compiled for each).
+using AnyLaw = std::variant<WcaLaw, LinearLaw, HertzLaw>;
+
+inline double cutoff_factor(const AnyLaw& law) {
+  return std::visit([](const auto& l) { return l.cutoff_factor(); }, law);
+}
 
 }  // namespace granseg

@@ -7,12 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "scenario/base_shape.hpp"
+#include "scenario/contact_law.hpp"
+
 namespace granseg {
 
 enum class Geometry { box, cylinder };
 enum class Sides { walls, periodic };
-enum class ContactLaw { wca, linear, hertz };
-enum class BaseShape { sawtooth, flat };
 enum class Grooves { linear, circular };
 enum class OutletWall { left, right, floor };
 

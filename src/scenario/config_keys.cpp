@@ -89,7 +89,7 @@ ConfigField integer(std::string key, Ref ref, Range range, std::string meaning) 
             ref(c) = read_integer_as<T>(n, k, range);
           },
           [ref](const Config& c) -> std::optional<std::string> { return fmt::format("{}", ref(c)); },
-          "", std::move(meaning), "an integer " + range.describe()};
+          "", std::move(meaning), std::string("an integer ").append(range.describe())};
 }
 
 template <class Ref, class E>
@@ -97,7 +97,9 @@ ConfigField choice(std::string key, Ref ref, const Names<E>& names, std::string 
   return {std::move(key),
           [ref, &names](const ConfigValue& n, std::string_view k, Config& c) { ref(c) = read_choice(n, k, names); },
           [ref, &names](const Config& c) -> std::optional<std::string> {
-            return "\"" + name_of(ref(c), names) + "\"";
+            std::string quoted(1, '"');
+            quoted.append(name_of(ref(c), names)).push_back('"');
+            return quoted;
           },
           "", std::move(meaning), list_names(names)};
 }
@@ -321,9 +323,6 @@ std::optional<std::string> nearest(std::string_view key, const std::vector<std::
 
 const Names<Geometry> kGeometryNames{{"box", Geometry::box}, {"cylinder", Geometry::cylinder}};
 const Names<Sides> kSidesNames{{"walls", Sides::walls}, {"periodic", Sides::periodic}};
-const Names<ContactLaw> kLawNames{
-    {"wca", ContactLaw::wca}, {"linear", ContactLaw::linear}, {"hertz", ContactLaw::hertz}};
-const Names<BaseShape> kShapeNames{{"sawtooth", BaseShape::sawtooth}, {"flat", BaseShape::flat}};
 const Names<Grooves> kGroovesNames{{"linear", Grooves::linear}, {"circular", Grooves::circular}};
 const Names<OutletWall> kWallNames{
     {"left", OutletWall::left}, {"right", OutletWall::right}, {"floor", OutletWall::floor}};

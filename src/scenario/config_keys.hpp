@@ -58,15 +58,17 @@ template <class E>
 using Names = std::vector<std::pair<std::string, E>>;
 extern const Names<Geometry> kGeometryNames;
 extern const Names<Sides> kSidesNames;
-extern const Names<ContactLaw> kLawNames;
-extern const Names<BaseShape> kShapeNames;
 extern const Names<Grooves> kGroovesNames;
 extern const Names<OutletWall> kWallNames;
 
 template <class E>
 std::string list_names(const Names<E>& names) {
   std::string s;
-  for (const auto& [name, value] : names) s += (s.empty() ? "\"" : ", \"") + name + "\"";
+  for (const auto& [name, value] : names) {
+    s.append(s.empty() ? "\"" : ", \"");
+    s.append(name);
+    s.push_back('"');
+  }
   return s;
 }
 

@@ -1,17 +1,22 @@
 #pragma once
-// The contact law a config names, as the engine takes it.
-#include "engine/engine_params.hpp"
-#include "scenario/config.hpp"
+// The contact laws a config can name (contact.law), and the law each name builds for the
+// engine. A new law: its struct in model/normal_laws.hpp (and in AnyLaw), its value here,
+// its name and construction in contact_law.cpp.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model/normal_laws.hpp"
 
 namespace granseg {
 
-inline AnyLaw make_law(const ContactConfig& c) {
-  switch (c.law) {
-    case ContactLaw::linear: return LinearLaw{c.stiffness};
-    case ContactLaw::hertz: return HertzLaw{c.stiffness};
-    case ContactLaw::wca: break;
-  }
-  return WcaLaw{c.epsilon};
-}
+enum class ContactLaw { wca, linear, hertz };
+
+// Each law's name in the config.
+extern const std::vector<std::pair<std::string, ContactLaw>> kLawNames;
+
+struct ContactConfig;
+// The law with the config's parameters (epsilon for WCA, stiffness for the springs).
+AnyLaw make_law(const ContactConfig& c);
 
 }  // namespace granseg

@@ -130,29 +130,6 @@ BaseProfile without_floor_outlets(BaseProfile base, const Config& c) {
 
 }  // namespace
 
-BaseProfile make_base(const Config& c, const RunPlan& plan) {
-  const bool periodic = plan.periodic_sides;
-  BaseProfile b;
-  if (c.base.shape == BaseShape::flat) {
-    b = make_flat(plan.base_span, c.base.grain_spacing, periodic);
-  } else {
-    SawtoothSpec spec;
-    spec.span = plan.base_span;
-    spec.teeth = c.base.teeth;
-    spec.tooth_width = c.base.tooth_width;
-    spec.height = c.base.tooth_height;
-    spec.steep_fraction = c.base.steep_fraction;
-    spec.steep_first = plan.cylinder;  // steep faces toward the axis
-    spec.spacing = c.base.grain_spacing;
-    spec.periodic = periodic;
-    b = make_sawtooth(spec);
-  }
-  b.diameter = c.base.grain_diameter;
-  b.amplitude = c.base.amplitude;
-  b.frequency = c.base.frequency;
-  return b;
-}
-
 template <int D>
 EngineParams<D> make_engine_params(const Config& c, const RunPlan& plan) {
   EngineParams<D> p;

@@ -11,11 +11,6 @@
 
 namespace granseg {
 
-// The base profile: sawtooth or flat, over the box width (its steep edges on the +x
-// side of each tooth) or the cylinder's radius (mirrored: the steep faces look toward
-// the axis, so that large grains go outward, as in the paper's Fig. 5).
-BaseProfile make_base(const Config& cfg, const RunPlan& plan);
-
 template <int D>
 EngineParams<D> make_engine_params(const Config& cfg, const RunPlan& plan);
 
