@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Checks the arrows between the source folders (docs/ARCHITECTURE.md): a folder may
-# include only the folders below it. Prints each include that points the wrong way and
-# exits 1 if there is any.
+# include only the folders below it, and no header shows the TOML library's types.
+# Prints each include that points the wrong way and exits 1 if there is any.
 set -euo pipefail
 cd "$(dirname "$0")/../src"
 declare -A allowed=(
@@ -27,5 +27,10 @@ for dir in */; do
     bad=1
   done < <(grep -rHE '^#include "[a-z_]+/' "$dir" || true)
 done
-[[ $bad == 0 ]] && echo "check-layers: every include points down"
+# The TOML library stays inside the config reader: no header shows its types.
+if grep -rln 'toml::\|toml++' --include='*.hpp' . >/dev/null; then
+  grep -rln 'toml::\|toml++' --include='*.hpp' . | sed 's|^\./|check-layers: a header shows the TOML library: src/|'
+  bad=1
+fi
+[[ $bad == 0 ]] && echo "check-layers: every include points down, and no header shows the TOML library"
 exit $bad

@@ -8,3 +8,5 @@ target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:g
 add_dependencies(granseg_tests granseg)
 # Passive waiting: with parallel test processes on 2 cores, spinning OpenMP threads starve each other.
 gtest_discover_tests(granseg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT OMP_WAIT_POLICY=passive)
+# The arrows between the source folders (docs/ARCHITECTURE.md).
+add_test(NAME Architecture.IncludesPointDown COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-layers.sh)
