@@ -9,6 +9,7 @@
 #include <cstring>
 #include <random>
 
+#include "support/engine_support.hpp"
 #include "model/contact.hpp"
 #include "model/normal_laws.hpp"
 #include "model/vec.hpp"
@@ -16,16 +17,9 @@
 namespace granseg {
 namespace {
 
-// Bitwise equality of doubles (so that -0.0 != 0.0 would be noticed too, except that
-// an exact negation of 0.0 is -0.0: callers compare against the exact negation).
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-template <int D>
-bool same_bits(const Vec<D>& a, const Vec<D>& b) {
-  for (int k = 0; k < D; ++k)
-    if (!same_bits(a[k], b[k])) return false;
-  return true;
-}
+// Bitwise equality of doubles (same_bits, tests/support) notices -0.0 != 0.0 too, except
+// that an exact negation of 0.0 is -0.0: callers compare against the exact negation.
+using granseg::testing::same_bits;
 
 template <int D>
 Vec<D> transverse_part(const Vec<D>& f, const Vec<D>& n) { return f - n * dot(f, n); }

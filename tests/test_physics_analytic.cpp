@@ -484,12 +484,7 @@ TEST(PhysicsSettling, DragGivesTerminalSpeedOnlyBeforeVibration) {
 // the relative velocity 0 - z_b', i.e. F_z = k (sigma - h) + gamma_n z_b'.
 TEST(PhysicsBase, MovesAsCosineAndRestsBeforeZero) {
   OneThread one;
-  EngineParams<2> p;
-  p.law = LinearLaw{100.0};
-  p.damping = {2.0, 0.0, 0.0, false};
-  p.g = 0.0;
-  p.dt = 0.01;
-  p.max_diameter = 1.0;
+  EngineParams<2> p = bare_params<2>(LinearLaw{100.0}, {2.0, 0.0, 0.0, false}, 0.01);
   p.container = make_box<2>({0.0, -1.5}, {10.0, 20.0}, {Boundary::walls, Boundary::open});
   p.base.s = {5.0};
   p.base.z = {0.0};

@@ -40,12 +40,7 @@ using namespace granseg::testing;
 // of the off-axis vertical force as rho -> 0). Two rings add as vectors.
 
 EngineParams<3> torus_params(std::vector<double> rk, std::vector<double> zk) {
-  EngineParams<3> p;
-  p.law = LinearLaw{1000.0};
-  p.damping = {5.0, 5.0, 0.5, true};
-  p.g = 0.0;
-  p.dt = 0.001;
-  p.max_diameter = 1.0;
+  EngineParams<3> p = bare_params<3>(LinearLaw{1000.0}, {5.0, 5.0, 0.5, true}, 0.001);
   auto& c = p.container;
   c.cylinder = true;
   c.radius = 10.0;
@@ -193,12 +188,7 @@ TEST(PhysicsWalls, AxisMirrorsWrapsAndTakesTheMinimumImage) {
 // while bouncing around inside rho <= R.
 TEST(PhysicsWalls, CylinderReflectsAndKeepsSpeed) {
   OneThread one;
-  EngineParams<3> p;
-  p.law = WcaLaw{1.0};
-  p.damping = {0.0, 0.0, 0.0, false};
-  p.g = 0.0;
-  p.dt = 0.01;
-  p.max_diameter = 1.0;
+  EngineParams<3> p = bare_params<3>(WcaLaw{1.0}, {0.0, 0.0, 0.0, false}, 0.01);
   const double R = 5.0;
   auto& c = p.container;
   c.cylinder = true;

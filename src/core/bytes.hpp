@@ -81,4 +81,19 @@ class ByteReader {
   std::string label_;
 };
 
+// Arrays saved one after another, and read back into arrays that must keep their lengths
+// (the sums of an observer whose bins the config fixes): InputError "LABEL: why" otherwise.
+template <class... T>
+std::string save_arrays(const std::vector<T>&... arrays) {
+  ByteWriter w;
+  (w.put_vec(arrays), ...);
+  return w.take();
+}
+template <class... T>
+void restore_arrays(std::string_view bytes, const std::string& label, std::vector<T>&... arrays) {
+  ByteReader r(bytes, label);
+  ((arrays = r.template get_vec<T>(arrays.size())), ...);
+  if (!r.done()) r.fail("trailing bytes");
+}
+
 }  // namespace granseg

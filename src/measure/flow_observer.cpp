@@ -7,7 +7,7 @@
 namespace granseg {
 
 template <int D>
-FlowObserver<D>::FlowObserver(Schedule schedule, FlowBins bins) : schedule_(schedule), bins_(bins) {
+FlowObserver<D>::FlowObserver(Schedule schedule, FlowBins bins) : Observer<D>(schedule), bins_(bins) {
   reset();
 }
 
@@ -47,18 +47,12 @@ void FlowObserver<D>::write(const Frame<D>& f, std::vector<Row>& rows) {
 
 template <int D>
 std::string FlowObserver<D>::save() const {
-  ByteWriter w;
-  w.put_vec(sum_v_);
-  w.put_vec(count_);
-  return w.take();
+  return save_arrays(sum_v_, count_);
 }
 
 template <int D>
 void FlowObserver<D>::restore(std::string_view bytes) {
-  ByteReader r(bytes, "checkpoint block 'flow'");
-  sum_v_ = r.get_vec<double>(static_cast<std::uint64_t>(bins_.bins));
-  count_ = r.get_vec<double>(static_cast<std::uint64_t>(bins_.bins));
-  if (!r.done()) r.fail("trailing bytes");
+  restore_arrays(bytes, "checkpoint block 'flow'", sum_v_, count_);
 }
 
 template class FlowObserver<2>;

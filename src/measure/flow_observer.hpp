@@ -18,7 +18,6 @@ class FlowObserver final : public Observer<D> {
   FlowObserver(Schedule schedule, FlowBins bins);
   std::string_view name() const override { return "flow"; }
   std::vector<std::string> columns() const override { return {"cycle", "z", "vx"}; }
-  Schedule schedule() const override { return schedule_; }
   void sample(const Frame<D>& frame) override;
   void write(const Frame<D>& frame, std::vector<Row>& rows) override;
   std::string save() const override;
@@ -26,7 +25,6 @@ class FlowObserver final : public Observer<D> {
 
  private:
   void reset();
-  Schedule schedule_;
   FlowBins bins_;
   std::vector<double> sum_v_, count_;
 };

@@ -46,11 +46,12 @@ struct Schedule {
 template <int D>
 class Observer {
  public:
+  explicit Observer(Schedule schedule) : schedule_(schedule) {}
   virtual ~Observer() = default;
   // Its name: the CSV file NAME.csv and its block in a checkpoint.
   virtual std::string_view name() const = 0;
   virtual std::vector<std::string> columns() const = 0;
-  virtual Schedule schedule() const = 0;
+  Schedule schedule() const { return schedule_; }
   // After every engine call, settling included (the separator's outlets count exits).
   virtual void on_step(const Frame<D>& /*frame*/) {}
   // At its sample steps.
@@ -61,6 +62,9 @@ class Observer {
   // not fit this observer, e.g. another bin count).
   virtual std::string save() const { return {}; }
   virtual void restore(std::string_view /*bytes*/) {}
+
+ private:
+  Schedule schedule_;
 };
 
 }  // namespace granseg

@@ -26,18 +26,12 @@ void OutletObserver<D>::write(const Frame<D>& f, std::vector<Row>& rows) {
 
 template <int D>
 std::string OutletObserver<D>::save() const {
-  ByteWriter w;
-  w.put_vec(interval_);
-  w.put_vec(total_);
-  return w.take();
+  return save_arrays(interval_, total_);
 }
 
 template <int D>
 void OutletObserver<D>::restore(std::string_view bytes) {
-  ByteReader r(bytes, "checkpoint block 'outlets'");
-  interval_ = r.get_vec<std::array<std::uint64_t, 2>>(interval_.size());
-  total_ = r.get_vec<std::array<std::uint64_t, 2>>(total_.size());
-  if (!r.done()) r.fail("trailing bytes");
+  restore_arrays(bytes, "checkpoint block 'outlets'", interval_, total_);
 }
 
 template class OutletObserver<2>;

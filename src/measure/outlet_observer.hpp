@@ -12,17 +12,15 @@ template <int D>
 class OutletObserver final : public Observer<D> {
  public:
   OutletObserver(Schedule schedule, std::size_t outlets)
-      : schedule_(schedule), interval_(outlets, {0, 0}), total_(outlets, {0, 0}) {}
+      : Observer<D>(schedule), interval_(outlets, {0, 0}), total_(outlets, {0, 0}) {}
   std::string_view name() const override { return "outlets"; }
   std::vector<std::string> columns() const override { return {"cycle", "outlet", "small", "large"}; }
-  Schedule schedule() const override { return schedule_; }
   void on_step(const Frame<D>& frame) override;
   void write(const Frame<D>& frame, std::vector<Row>& rows) override;
   std::string save() const override;
   void restore(std::string_view bytes) override;
 
  private:
-  Schedule schedule_;
   std::vector<std::array<std::uint64_t, 2>> interval_, total_;  // [outlet][0 small, 1 large]
 };
 

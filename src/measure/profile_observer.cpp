@@ -16,7 +16,7 @@ double ProfileBins::measure(int b) const {
 }
 
 template <int D>
-ProfileObserver<D>::ProfileObserver(Schedule schedule, ProfileBins bins) : schedule_(schedule), bins_(bins) {
+ProfileObserver<D>::ProfileObserver(Schedule schedule, ProfileBins bins) : Observer<D>(schedule), bins_(bins) {
   reset();
 }
 
@@ -59,20 +59,14 @@ void ProfileObserver<D>::write(const Frame<D>& f, std::vector<Row>& rows) {
 
 template <int D>
 std::string ProfileObserver<D>::save() const {
-  ByteWriter w;
-  w.put(samples_);
-  w.put_vec(large_);
-  w.put_vec(small_);
-  return w.take();
+  return save_arrays(std::vector<std::int64_t>{samples_}, large_, small_);
 }
 
 template <int D>
 void ProfileObserver<D>::restore(std::string_view bytes) {
-  ByteReader r(bytes, "checkpoint block 'profiles'");
-  samples_ = r.get<std::int64_t>();
-  large_ = r.get_vec<double>(static_cast<std::uint64_t>(bins_.bins));
-  small_ = r.get_vec<double>(static_cast<std::uint64_t>(bins_.bins));
-  if (!r.done()) r.fail("trailing bytes");
+  std::vector<std::int64_t> samples(1);
+  restore_arrays(bytes, "checkpoint block 'profiles'", samples, large_, small_);
+  samples_ = samples[0];
 }
 
 template class ProfileObserver<2>;

@@ -23,7 +23,6 @@ class ProfileObserver final : public Observer<D> {
   ProfileObserver(Schedule schedule, ProfileBins bins);
   std::string_view name() const override { return "profiles"; }
   std::vector<std::string> columns() const override;
-  Schedule schedule() const override { return schedule_; }
   void sample(const Frame<D>& frame) override;
   void write(const Frame<D>& frame, std::vector<Row>& rows) override;
   std::string save() const override;
@@ -31,7 +30,6 @@ class ProfileObserver final : public Observer<D> {
 
  private:
   void reset();
-  Schedule schedule_;
   ProfileBins bins_;
   std::vector<double> large_, small_;  // sums over samples
   std::int64_t samples_ = 0;

@@ -11,14 +11,12 @@ template <int D>
 class SeriesObserver final : public Observer<D> {
  public:
   SeriesObserver(Schedule schedule, bool cylinder, bool separator)
-      : schedule_(schedule), cylinder_(cylinder), separator_(separator) {}
+      : Observer<D>(schedule), cylinder_(cylinder), separator_(separator) {}
   std::string_view name() const override { return "series"; }
   std::vector<std::string> columns() const override;
-  Schedule schedule() const override { return schedule_; }
   void write(const Frame<D>& frame, std::vector<Row>& rows) override;
 
  private:
-  Schedule schedule_;
   bool cylinder_, separator_;
 };
 

@@ -14,14 +14,12 @@ template <int D>
 class TrajectoryObserver final : public Observer<D> {
  public:
   TrajectoryObserver(Schedule schedule, std::uint64_t seed, double fraction)
-      : schedule_(schedule), seed_(seed), fraction_(fraction) {}
+      : Observer<D>(schedule), seed_(seed), fraction_(fraction) {}
   std::string_view name() const override { return "trajectories"; }
   std::vector<std::string> columns() const override;
-  Schedule schedule() const override { return schedule_; }
   void write(const Frame<D>& frame, std::vector<Row>& rows) override;
 
  private:
-  Schedule schedule_;
   std::uint64_t seed_;
   double fraction_;
 };

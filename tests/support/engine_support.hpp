@@ -6,6 +6,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "engine/engine_params.hpp"
 #include "geometry/container.hpp"
 #include "model/vec.hpp"
 
@@ -31,6 +32,18 @@ bool same_bits(const Vec<D>& a, const Vec<D>& b) {
   for (int k = 0; k < D; ++k)
     if (!same_bits(a[k], b[k])) return false;
   return true;
+}
+
+// Engine parameters with a law, damping and time step, no gravity, for unit grains.
+template <int D>
+EngineParams<D> bare_params(AnyLaw law, DampingParams damping, double dt) {
+  EngineParams<D> p;
+  p.law = law;
+  p.damping = damping;
+  p.g = 0.0;
+  p.dt = dt;
+  p.max_diameter = 1.0;
+  return p;
 }
 
 // Small systems run fastest on one thread (the parallel regions' start-up costs more
