@@ -1,21 +1,21 @@
 #!/usr/bin/env bash
-# granseg vs LAMMPS (GRANULAR package) on the paper's 2D sawtooth system, measured
-# side by side in one go, with the anchor input in ../shared/anchors/lammps.
-#   bench/compare-lammps.sh [STEPS] [THREADS...]
-# Prints each figure (ns per particle-step over the timed segment) and the ratio. With
+# granseg vs LAMMPS (GRANULAR package) on the paper's 2D sawtooth system with the same
+# contact law (linear spring k = 100, the paper's damping and transverse force, dt 0.005),
+# measured side by side in one go; the LAMMPS input is bench/lammps/in.saw2d.
+#   bench/compare-lammps.sh [STEPS] [THREADS...]        (default 50000 steps, 1 thread)
+# Prints each code's ns per particle-step over the timed steps and their ratio. With
 # GRANSEG_COMPARE_REPEATS=R the two codes run alternately R times at each thread count and
-# the figures are the medians, the ratio the median of the R pairs' ratios: on these VMs
-# one code alone drifted by 15% within minutes, which moves a single pair's ratio as much.
+# the figures are the medians, the ratio the median of the R pairs' ratios: on a shared
+# machine one code alone can drift by more than the difference of two runs.
 # One-core runs of both codes are pinned to the same CPU (the last one, or
-# GRANSEG_BENCH_CPU): on this project's 2-core VMs the two CPUs at times ran the same
-# benchmark up to 35% apart, so an unpinned ratio could depend on where each run landed.
+# GRANSEG_BENCH_CPU): the CPUs of a virtual machine can run the same work at different
+# speeds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-50000}
 shift || true
 threads=("${@:-1}")
-anchors=${GRANSEG_ANCHORS:-$(cd .. && pwd)/shared/anchors/lammps}
-[[ -f "$anchors/in.saw2d" ]] || { echo "compare-lammps: no anchor input at $anchors (set GRANSEG_ANCHORS)" >&2; exit 2; }
+inputs=bench/lammps
 command -v lmp >/dev/null || { export DEBIAN_FRONTEND=noninteractive; apt-get update -qq; apt-get install -y -qq lammps; }
 [[ -x build/granseg ]] || bash scripts/build.sh
 cpu=${GRANSEG_BENCH_CPU:-$(( $(nproc) - 1 ))}
@@ -24,16 +24,11 @@ command -v taskset >/dev/null && pin=(taskset -c "$cpu")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-/usr/bin/python3 "$anchors/gen_saw2d.py" 1440 12345 > "$work/data.saw2d"
+/usr/bin/python3 "$inputs/make_saw2d.py" 1440 12345 > "$work/data.saw2d"
 run_lammps() {  # $1 = MPI ranks
-  local log="$work/lammps-$1.log"
-  if [[ $1 == 1 ]]; then
-    "${pin[@]}" lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" -var nsettle0 4000 -var nsettle 10000 \
-      -var nprod "$steps" -var final "$work/final.dump" -log "$log" -screen none
-  else
-    mpirun -np "$1" --oversubscribe --allow-run-as-root lmp -in "$anchors/in.saw2d" -var data "$work/data.saw2d" \
-      -var nsettle0 4000 -var nsettle 10000 -var nprod "$steps" -var final "$work/final.dump" -log "$log" -screen none
-  fi
+  local log="$work/lammps-$1.log" cmd=("${pin[@]}" lmp)
+  [[ $1 == 1 ]] || cmd=(mpirun -np "$1" --oversubscribe --allow-run-as-root lmp)
+  "${cmd[@]}" -in "$inputs/in.saw2d" -var data "$work/data.saw2d" -var steps "$steps" -log "$log" -screen none
   # The timed segment is the last run: "Loop time of T on P procs for N steps with A atoms".
   local t
   t=$(grep "^Loop time of" "$log" | tail -1 | awk '{print $4}')

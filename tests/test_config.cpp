@@ -423,4 +423,22 @@ TEST(Sweep, Errors) {
 }
 
 }  // namespace
+
+// base.grooves follows the geometry unless given, and must agree with it when given.
+TEST(Config, GroovesFollowTheGeometry) {
+  EXPECT_EQ(default_config().base.grooves, Grooves::linear);
+  const Config cyl = parse_config_string("", {"system.dimension=3", "system.geometry=cylinder"});
+  EXPECT_EQ(cyl.base.grooves, Grooves::circular);
+  EXPECT_NE(to_toml(cyl).find("grooves = \"circular\""), std::string::npos);
+  EXPECT_EQ(parse_config_string(to_toml(cyl)), cyl);
+  EXPECT_NO_THROW(parse_config_string("", {"system.dimension=3", "base.grooves=linear"}));
+  try {
+    parse_config_string("", {"system.dimension=3", "system.geometry=cylinder", "base.grooves=linear"});
+    ADD_FAILURE() << "linear grooves in a cylinder were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("base.grooves"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_config_string("", {"base.grooves=circular"}), InputError);
+}
+
 }  // namespace granseg

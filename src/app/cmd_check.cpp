@@ -35,4 +35,14 @@ void print_check(const Config& cfg, const std::string& source) {
   fmt::print("estimated_time    = {:.0f} s on one core\n", seconds);
 }
 
+void print_config_keys() {
+  fmt::print("| key | meaning | allowed | default |\n|---|---|---|---|\n");
+  for (const auto& k : config_key_table()) {
+    std::string allowed = k.allowed;
+    for (std::size_t at = 0; (at = allowed.find('|', at)) != std::string::npos; at += 2) allowed.replace(at, 1, "\\|");
+    fmt::print("| `{}` | {} | {} | {} |\n", k.key, k.meaning, allowed,
+               k.default_value.empty() ? "(unset)" : "`" + k.default_value + "`");
+  }
+}
+
 }  // namespace granseg

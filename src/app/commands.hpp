@@ -13,6 +13,8 @@ namespace granseg {
 
 // `granseg check`: the resolved config and the numbers derived from it.
 void print_check(const Config& cfg, const std::string& source);
+// `granseg check --keys`: every config key as a Markdown table (docs/config.md holds it).
+void print_config_keys();
 
 // `granseg render`: a PNG of a run's snapshot (the last one, or the one nearest `cycle`).
 std::filesystem::path render_run(const std::filesystem::path& dir, std::optional<double> cycle,

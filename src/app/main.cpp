@@ -28,7 +28,7 @@ struct Args {
   std::optional<std::uint64_t> seed;
   std::optional<double> cycles, cycle;
   int threads = 0, runs = 1, jobs = 0, bench_rounds = 1;
-  bool quiet = false, movie = false, quick = false, json = false;
+  bool quiet = false, movie = false, quick = false, json = false, keys = false;
   double fps = 10;
   std::vector<int> bench_threads;
   std::int64_t bench_steps = 5000, bench_warmup = 4000;
@@ -56,6 +56,7 @@ void add_run_commands(CLI::App& app, Args& a, Commands& c) {
   c.check = app.add_subcommand("check", "validate a config and print derived numbers");
   c.check->add_option("CONFIG", a.config, "TOML config file")->check(CLI::ExistingFile);
   c.check->add_option("--set", a.sets, "override a config key: KEY=VALUE");
+  c.check->add_flag("--keys", a.keys, "print every config key (meaning, allowed values, default) as a Markdown table");
 
   c.ensemble = app.add_subcommand("ensemble", "N independent runs and their mean");
   c.ensemble->add_option("CONFIG", a.config, "TOML config file")->check(CLI::ExistingFile);
@@ -153,7 +154,8 @@ void dispatch(const Commands& c, Args& a) {
     resume_simulation(a.dir, a.cycles, opt);
     if (!a.quiet) fmt::print("granseg: run {}; outputs in {}\n", run_status(a.dir), a.dir);
   } else if (*c.check) {
-    print_check(load(a.config, a.sets), a.config.empty() ? "<defaults>" : a.config);
+    if (a.keys) print_config_keys();
+    else print_check(load(a.config, a.sets), a.config.empty() ? "<defaults>" : a.config);
   } else if (*c.render) {
     if (a.movie && a.cycle) throw InputError("render: --movie uses every snapshot; drop --cycle");
     fmt::print("{}\n", (a.movie ? render_movie(a.dir, a.out, a.fps) : render_run(a.dir, a.cycle, a.out)).string());

@@ -263,9 +263,10 @@ void check_config_key(std::string_view dotted_key) {
 
 std::vector<ConfigKeyInfo> config_key_table() {
   const Config defaults = default_config();
+  const Config with_feed = parse_config_string("[feed]\n");  // [feed]'s keys are written only with a feed
   std::vector<ConfigKeyInfo> rows;
   for (const auto& f : config_fields())
-    rows.push_back({f.key, f.meaning, f.allowed, f.write(defaults).value_or("")});
+    rows.push_back({f.key, f.meaning, f.allowed, f.write(defaults).value_or(f.write(with_feed).value_or(""))});
   return rows;
 }
 

@@ -49,8 +49,8 @@ bool is_config_key(std::string_view dotted_key);
 void check_config_key(std::string_view dotted_key);
 
 // One row per config key, in config.toml's order: the dotted key, what it sets, its
-// allowed values and its default (as config.toml writes it; empty where it is not
-// written by default, as [feed]'s keys).
+// allowed values and its default as config.toml writes it ([feed]'s: with a [feed]
+// table; empty for a key unset by default, feed.z).
 struct ConfigKeyInfo {
   std::string key, meaning, allowed, default_value;
 };
