@@ -398,13 +398,35 @@ def draw_energy(fig, runs):
 
 # ---------------------------------------------------------------- output
 
+def plotted_lines(fig):
+    """Every line drawn in the figure as rows (panel, line, label, x, y), the panels and
+    lines numbered from 0: the figure's numbers, for reading or checking it."""
+    rows = []
+    for a, ax in enumerate(fig.axes):
+        for k, line in enumerate(ax.get_lines()):
+            label = line.get_label()
+            if label.startswith("_"):
+                label = ""
+            for x, y in zip(*line.get_data()):
+                rows.append((a, k, label.replace(",", ";"), float(x), float(y)))
+    return rows
+
+
 def save(fig, path, title=None):
+    """Writes the figure to `path` and its lines' data to `path` with .lines.csv for .png."""
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    data = os.path.splitext(path)[0] + ".lines.csv"
+    tmp_data = f"{data}.tmp.{os.getpid()}"
+    with open(tmp_data, "w") as f:
+        f.write("panel,line,label,x,y\n")
+        for row in plotted_lines(fig):
+            f.write("%d,%d,%s,%r,%r\n" % row)
     tmp = f"{path}.tmp.{os.getpid()}.png"
     fig.savefig(tmp)
     plt.close(fig)
+    os.replace(tmp_data, data)
     os.replace(tmp, path)  # readers never see half a picture
     print(path)
 

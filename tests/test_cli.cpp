@@ -165,9 +165,9 @@ TEST(Cli, BadConfigValues) {
   expect_bad_input({"run", unknown_toml.string()}, {"base.teth", "base.teeth"}, out);
 }
 
-// Known bug, reported (src/scenario/config_parse.cpp, nearest()): a key whose leaf
-// matches counts as one edit away and ties win by order, so 'grains.larg.diameter'
-// suggests 'grains.small.diameter'. Enable when it suggests the nearer key.
+// A key whose leaf matches a known key's counts as one edit away, and a tie goes to the
+// smaller true edit distance: 'grains.larg.diameter' suggests 'grains.large.diameter',
+// not 'grains.small.diameter'.
 TEST(Cli, SuggestionIsTheNearestKey) {
   TempDir tmp;
   expect_bad_input({"run", "--set", "grains.larg.diameter=1.3"}, {"'grains.large.diameter'"}, tmp / "run");
@@ -190,6 +190,13 @@ TEST(Cli, InitialFiles) {
   for (int i = 0; i < 4; ++i, ++n) rows += "La " + std::to_string(3 + 4 * i) + " 0 10 0.6\n";
   const std::string good = write("good.xyz", std::to_string(n) + "\n" + header + rows);
   auto with = [&](const std::string& file) { return tiny({"run", "--set", "initial.file=\"" + file + "\""}); };
+  // `granseg check` refuses what `granseg run` refuses before its first step.
+  auto check_refuses = [&](const std::string& file, const std::string& says) {
+    const Proc c = granseg(tiny({"check", "--set", "initial.file=\"" + file + "\""}));
+    EXPECT_EQ(c.code, 2) << "check accepted " << file << ": " << c.out.substr(0, 200);
+    EXPECT_TRUE(one_line(c.err)) << c.err;
+    EXPECT_NE(c.err.find(says), std::string::npos) << c.err;
+  };
 
   {
     const Proc p = granseg([&] {
@@ -220,19 +227,25 @@ TEST(Cli, InitialFiles) {
   for (const auto& [name, body] : malformed) {
     const std::string f = write(name, body);
     expect_bad_input(with(f), {f}, out);
+    check_refuses(f, f);
   }
   // Overlapping grains.
   const std::string overlap = write("overlap.xyz", "2\n" + header + "Sm 5 0 8 0.5\nSm 5.1 0 8 0.5\n");
   expect_bad_input(with(overlap), {overlap, "overlap"}, out);
+  check_refuses(overlap, "overlap");
   // Grains outside the container: beyond the side wall, above the top, below the floor.
   for (const auto& [name, row] : std::vector<std::pair<std::string, std::string>>{
            {"right.xyz", "Sm 25 0 8 0.5\n"}, {"left.xyz", "Sm -3 0 8 0.5\n"},
            {"top.xyz", "Sm 5 0 150 0.5\n"}, {"below.xyz", "Sm 5 0 -4 0.5\n"}}) {
     const std::string f = write(name, "1\n" + header + row);
     expect_bad_input(with(f), {f, "outside"}, out);
+    check_refuses(f, "outside");
   }
   // A missing file.
   expect_bad_input(with((tmp / "missing.xyz").string()), {"missing.xyz"}, out);
+  check_refuses((tmp / "missing.xyz").string(), "missing.xyz");
+  const Proc ok = granseg(tiny({"check", "--set", "initial.file=\"" + good + "\""}));
+  EXPECT_EQ(ok.code, 0) << ok.err;
 
   // Bad input leaves an existing run directory as it was: its config, checkpoint and
   // outputs, so it can still be resumed.

@@ -136,8 +136,8 @@ TEST_F(Faults, UnstableIntegrationFailsWithExit3) {
   expect_no_half_files(d, slurp(d / "config.toml"));
 }
 
-// Known bug, reported: the engine's excessive-overlap message (src/engine/engine.cpp)
-// gives the step and cause but not the grains. Enable when it names them.
+// The excessive-overlap message names the grains (or the grain and the base) besides the
+// step and the cause.
 TEST_F(Faults, UnstableMessageNamesTheGrain) {
   const Proc p = run(run_args(tmp_ / "unstable", {"--set", "contact.gamma_n=5000"}));
   EXPECT_EQ(p.code, 3) << p.err;

@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +20,8 @@
 #include "core/errors.hpp"
 #include "scenario/config_parse.hpp"
 #include "scenario/run_plan.hpp"
+#include "io/csv_reader.hpp"
+#include "support/png_ink.hpp"
 #include "support/test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -26,6 +30,8 @@ using granseg::testing::slurp;
 using granseg::testing::start_granseg;
 using granseg::testing::wait_status;
 using granseg::testing::wait_until;
+using granseg::testing::png_ink;
+using granseg::testing::PngInk;
 
 namespace {
 
@@ -156,6 +162,56 @@ TEST_P(PaperTiny, RunsMeasuresAndDraws) {
   if (fig == "flow") {
     EXPECT_NE(readme.find("largest vx"), std::string::npos);
   }
+  // The figures show something. A plot writes its lines' data beside it (NAME.lines.csv):
+  // some line must hold a curve (at least 5 points, not constant), not only reference
+  // lines. A picture (grains, maps) must have coloured pixels, not be blank.
+  for (const auto& entry : fs::directory_iterator(out / "figures")) {
+    if (entry.path().extension() != ".png") continue;
+    const PngInk ink = png_ink(entry.path());
+    ASSERT_TRUE(ink.ok) << entry.path();
+    fs::path lines = entry.path();
+    lines.replace_extension(".lines.csv");
+    if (!fs::exists(lines)) {
+      std::cout << "[   ink    ] " << fig << " " << entry.path().filename().string() << ": " << ink.coloured
+                << " coloured pixels\n";
+      EXPECT_GT(ink.coloured, 500) << entry.path() << " shows no grains or map";
+      continue;
+    }
+    std::ifstream in(lines);
+    std::string row;
+    std::getline(in, row);
+    EXPECT_EQ(row, "panel,line,label,x,y");
+    std::map<std::string, std::vector<double>> ys;
+    while (std::getline(in, row)) {
+      const auto a = row.find(','), b = row.find(',', a + 1), c = row.find(',', b + 1), d = row.rfind(',');
+      ys[row.substr(0, b)].push_back(std::stod(row.substr(d + 1)));
+      (void)c;
+    }
+    std::size_t curves = 0;
+    for (const auto& [line, y] : ys)
+      if (y.size() >= 5 && *std::max_element(y.begin(), y.end()) > *std::min_element(y.begin(), y.end())) ++curves;
+    std::cout << "[  lines   ] " << fig << " " << lines.filename().string() << ": " << ys.size() << " lines, "
+              << curves << " curves\n";
+    EXPECT_GE(curves, 1u) << lines << ": the figure draws no data";
+  }
+  // Where the paper's direction is robust at this size (large grains of 1.4 and 1.5 over
+  // the paper's tooth width, 192 cycles), the large grains move to the left wall.
+  for (const auto& v : e.variants) {
+    if (v.name != "run" && v.name != "d1.4-teeth20" && v.name != "d1.5-teeth20") continue;
+    if (fig != "fig1" && fig != "fig3") continue;
+    const NumericTable t = read_numeric_csv(out / v.name / (v.runs > 1 ? "mean" : "") / "series.csv");
+    const int cl = t.column("com_large_x"), cs = t.column("com_small_x");
+    ASSERT_GE(cl, 0);
+    ASSERT_GT(t.rows.size(), 20u);
+    double end = 0;
+    for (std::size_t r = t.rows.size() - 10; r < t.rows.size(); ++r)
+      end += (t.rows[r][static_cast<std::size_t>(cl)] - t.rows[r][static_cast<std::size_t>(cs)]) / 10.0;
+    const double start = t.rows[0][static_cast<std::size_t>(cl)] - t.rows[0][static_cast<std::size_t>(cs)];
+    std::cout << "[ measured ] " << fig << " " << v.name << ": com_large_x - com_small_x from " << start << " to "
+              << end << "\n";
+    EXPECT_LT(end, -2.0) << fig << " " << v.name << ": the large grains did not go left";
+    EXPECT_LT(end, start - 2.0) << fig << " " << v.name;
+  }
   fs::remove_all(out);
 }
 
@@ -240,7 +296,7 @@ TEST_F(PaperTiny, SignalStopsTheExperimentAndTheSameCommandFinishesIt) {
   // One run at a time: while the first one runs, the second has not started, so the
   // signal always finds the pool going.
   const fs::path first = out / "ensemble" / "run-01" / "run.json";
-  wait_until([&] { return slurp(first).find("\"running\"") != std::string::npos; });
+  ASSERT_TRUE(wait_until([&] { return slurp(first).find("\"running\"") != std::string::npos; })) << "no run started";
   ::kill(pid, SIGTERM);
   const int st = wait_status(pid);
   // It ends by the signal, but only after saying where the experiment stands.
@@ -279,7 +335,7 @@ TEST_F(PaperTiny, AStoppedExperimentDrawsItsCompleteCurves) {
   // One run at a time: when the second variant's first run is going, the first
   // variant is complete and the second is not.
   const fs::path going = out / second / "run-01" / "run.json";
-  wait_until([&] { return slurp(going).find("\"running\"") != std::string::npos; });
+  ASSERT_TRUE(wait_until([&] { return slurp(going).find("\"running\"") != std::string::npos; })) << "no run started";
   ::kill(pid, SIGTERM);
   const int st = wait_status(pid);
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << slurp(err);

@@ -227,9 +227,13 @@ class Restart : public ::testing::Test {
   }
   static fs::path ref20() { return *dir_ / "ref20"; }
   static fs::path tmp(const std::string& name) { return *dir_ / name; }
+  // The seed of the signal times: GRANSEG_TEST_SEED, else a fixed one, so that a failure
+  // repeats; printed either way.
   static std::uint32_t random_seed() {
     const char* env = std::getenv("GRANSEG_TEST_SEED");
-    return env ? static_cast<std::uint32_t>(std::strtoul(env, nullptr, 10)) : std::random_device{}();
+    const auto seed = env ? static_cast<std::uint32_t>(std::strtoul(env, nullptr, 10)) : 20261222u;
+    std::cout << "[   seed   ] GRANSEG_TEST_SEED=" << seed << "\n";
+    return seed;
   }
   // A random wait before a signal, short against the one-go run (ref_ms_), so that a
   // faster engine or machine cannot let the runs end before they are interrupted.
@@ -303,15 +307,21 @@ TEST_F(Restart, SignalsAndCycleChunksGiveTheOneGoRun) {
         << "resume --cycles moved the planned end";
   }
 
-  // 3. SIGTERM during a resume.
+  // 3. SIGTERM during a resume: once it has written its first checkpoint (many cycles
+  // before its end) the run is frozen, sent the signal, and let go, so the signal reaches
+  // it while it runs, however fast the machine.
   const auto before = fs::last_write_time(ck);
   pid = spawn(resume_args(d, 1), tmp("chunks.out"), tmp("chunks.err"));
   while (fs::last_write_time(ck) == before && alive(pid)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ::kill(pid, SIGSTOP);
+  const double at = cycles_done(d);
   ::kill(pid, SIGTERM);
+  ::kill(pid, SIGCONT);
   code = wait_code(pid);
-  const std::string st = status_of(d);
-  EXPECT_TRUE(st == "stopped" || st == "finished") << st;
-  EXPECT_EQ(code, st == "stopped" ? 128 + SIGTERM : 0) << st << ": " << slurp(tmp("chunks.err"));
+  std::cout << "[   path   ] SIGTERM reached the resume after its checkpoint at cycle " << at << "\n";
+  ASSERT_LT(at, 19.0) << "the resume had nearly finished before the signal";
+  EXPECT_EQ(status_of(d), "stopped") << slurp(d / "run.json");
+  EXPECT_EQ(code, 128 + SIGTERM) << slurp(tmp("chunks.err"));
 
   // 4. To the planned end.
   const Proc p = run(resume_args(d, 1));

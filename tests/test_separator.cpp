@@ -196,18 +196,25 @@ TEST(Separator, MassBalanceHoldsExactlyAtEverySample) {
     EXPECT_LT(json_number(json, key), 1.0) << key;
   }
 
-  // --movie turns the run's snapshots into an MP4.
-  if (::access("/usr/bin/ffmpeg", X_OK) == 0) {
-    const Proc m = run_granseg({"render", dir.string(), "--movie", "--fps", "4"});
-    ASSERT_EQ(m.code, 0) << m.err;
-    const std::string mp4 = slurp(dir / "figures" / "movie.mp4");
-    ASSERT_GT(mp4.size(), 1000u);
-    EXPECT_EQ(mp4.substr(4, 4), "ftyp") << "not an MP4";
-    for (const auto& e : fs::directory_iterator(dir / "figures"))
-      EXPECT_NE(e.path().filename().string()[0], '.') << "scratch left behind: " << e.path();
-  }
   const Proc bad = run_granseg({"render", dir.string(), "--movie", "--out", (tmp / "movie.gif").string()});
   EXPECT_EQ(bad.code, 2) << bad.err;
+}
+
+// `render --movie` turns a run's snapshots into an MP4, the separator's feed and outlets
+// marked in each frame.
+TEST(Separator, MovieOfTheRun) {
+  if (::access("/usr/bin/ffmpeg", X_OK) != 0) GTEST_SKIP() << "no /usr/bin/ffmpeg (scripts/install-deps.sh installs it)";
+  TempDir tmp("granseg-separator");
+  const fs::path dir = tmp / "run";
+  const Proc p = run_granseg(with_sets({"run", "--out", dir.string(), "--quiet"}, kSeparator));
+  ASSERT_EQ(p.code, 0) << p.err;
+  const Proc m = run_granseg({"render", dir.string(), "--movie", "--fps", "4"});
+  ASSERT_EQ(m.code, 0) << m.err;
+  const std::string mp4 = slurp(dir / "figures" / "movie.mp4");
+  ASSERT_GT(mp4.size(), 1000u);
+  EXPECT_EQ(mp4.substr(4, 4), "ftyp") << "not an MP4";
+  for (const auto& e : fs::directory_iterator(dir / "figures"))
+    EXPECT_NE(e.path().filename().string()[0], '.') << "scratch left behind: " << e.path();
 }
 
 // Bad separator input: exit 2, one line naming the key, no run directory.

@@ -297,11 +297,15 @@ TEST_F(TinySweep, LayoutAndSummary) {
   EXPECT_EQ(lines[4].rfind("1.0,1.4,", 0), 0u) << lines[4];
   EXPECT_EQ(lines[4].substr(lines[4].size() - 2), ",2");
   EXPECT_EQ(summary, reference());
-  // `granseg plot DIR` on a sweep draws its phase diagram.
-  if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0) {
-    plot_runs({out()}, {});
-    EXPECT_EQ(slurp(out() / "figures" / "sweep.png").substr(0, 4), "\x89PNG");
-  }
+}
+
+// `granseg plot DIR` on a sweep draws its phase diagram.
+TEST_F(TinySweep, PlotDrawsThePhaseDiagram) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no matplotlib for /usr/bin/python3 (scripts/install-deps.sh installs it)";
+  run_sweep(sweep_file(), out(), 2);
+  plot_runs({out()}, {});
+  EXPECT_EQ(slurp(out() / "figures" / "sweep.png").substr(0, 4), "\x89PNG");
 }
 
 TEST_F(TinySweep, RerunRedoesOnlyTheUnfinishedRunsAndGivesTheSameSummary) {
@@ -354,13 +358,15 @@ TEST_F(TinySweep, KilledMidwayThenRerunGivesTheSameSummary) {
       }
     return n;
   };
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (finished() < 3 && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  // The kill comes while a run is going, after at least three have finished: the sweep
+  // cannot have ended, however fast the machine.
+  const bool midway = wait_until([&] { return finished() >= 3 && runs_with("running") > 0; });
   ::kill(-pid, SIGKILL);
   int st = 0;
   ::waitpid(pid, &st, 0);
   const int done = finished();
+  std::cout << "[   path   ] SIGKILL after " << done << " runs finished\n";
+  ASSERT_TRUE(midway) << "no moment with 3 runs finished and one going";
   EXPECT_FALSE(fs::exists(out() / "summary.csv")) << "the sweep ended before the kill; " << done << " runs done";
 
   run_sweep(sweep_file(), out(), 2);
@@ -372,7 +378,7 @@ TEST_F(TinySweep, SigtermStopsItAtTheRunsCheckpointsAndTheSameCommandResumesThem
   const fs::path err = dir_ / "sweep.err";
   const pid_t pid = start_granseg({"sweep", sweep_file(), "--out", out().string(), "--jobs", "1"}, err);
   ASSERT_GE(pid, 0);
-  wait_until([&] { return runs_with("running") > 0; });
+  ASSERT_TRUE(wait_until([&] { return runs_with("running") > 0; })) << "no run started";
   ::kill(pid, SIGTERM);
   const int st = wait_status(pid);
   // It ends by the signal, after saying where it stands, and summarises nothing.
@@ -395,13 +401,13 @@ TEST_F(TinySweep, RunsOfAKilledSweepStopAtTheirCheckpointsInsteadOfRunningOn) {
   const std::string ref = reference();
   const pid_t pid = start_granseg({"sweep", sweep_file(), "--out", out().string(), "--jobs", "2"});
   ASSERT_GE(pid, 0);
-  wait_until([&] { return runs_with("running") > 0; });
+  ASSERT_TRUE(wait_until([&] { return runs_with("running") > 0; })) << "no run started";
   // The sweep alone is killed (no handler can run); its runs are told by the kernel
   // (SIGTERM on their parent's death) and checkpoint, rather than write on unseen.
   ::kill(pid, SIGKILL);
   wait_status(pid);
-  wait_until([&] { return runs_with("running") == 0; }, std::chrono::seconds(30));
-  EXPECT_EQ(runs_with("running"), 0);
+  ASSERT_TRUE(wait_until([&] { return runs_with("running") == 0; }, std::chrono::seconds(30)))
+      << "the runs of the killed sweep did not stop";
   EXPECT_GE(runs_with("stopped"), 1);
   run_sweep(sweep_file(), out(), 2);
   EXPECT_EQ(slurp(out() / "summary.csv"), ref);
@@ -493,7 +499,7 @@ TEST_F(TinySweep, UnderMpirunTheSummaryIsTheSame) {
   GTEST_SKIP() << "built without MPI";
 #else
   if (!on_path("mpirun")) GTEST_SKIP() << "no mpirun on PATH";
-  if (!has_sweep_subcommand()) GTEST_SKIP() << "this granseg has no sweep subcommand";
+  ASSERT_TRUE(has_sweep_subcommand()) << "granseg --help lists no sweep subcommand";
   const std::string ref = reference();
   const std::string cmd = std::string("mpirun --oversubscribe --allow-run-as-root -np 3 '") + GRANSEG_BINARY +
                           "' sweep '" + sweep_file() + "' --out '" + out().string() + "' > '" +

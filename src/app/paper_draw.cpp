@@ -76,6 +76,8 @@ void draw(const PaperJob& job, const std::vector<fs::path>& data_dirs, DrawnFigu
       // The mean's own figures are drawn into mean/figures; the profiles are this one.
       plot_runs({data_dirs.front()}, {});
       fs::copy_file(data_dirs.front() / "figures" / "profiles.png", main_png, fs::copy_options::overwrite_existing);
+      fs::copy_file(data_dirs.front() / "figures" / "profiles.lines.csv", job.out / "figures" / (figure + ".lines.csv"),
+                    fs::copy_options::overwrite_existing);
       d.notes.push_back(fmt::format("figures/{}.png: ensemble-mean concentration profiles, normalised by the container "
                                     "mean and smoothed (also {}/figures/)",
                                     figure, fs::relative(data_dirs.front(), job.out).string()));

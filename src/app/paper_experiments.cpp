@@ -48,8 +48,10 @@ Size size_of(PaperScale scale) {
     case PaperScale::tiny:
       break;
   }
-  return {.width = 36, .flow_width = 36, .cylinder = 16, .cyl_tooth = 4, .layers = 4, .cyl_layers = 3,
-          .cycles = 16, .fig2_cycles = 16, .fig3_cycles = 16, .fig4_cycles = 16, .flow_cycles = 16,
+  // Seconds: a box 36 wide; six layers and 192 cycles where the tests check the direction of
+  // the segregation (fig1, fig3), a few cycles elsewhere.
+  return {.width = 36, .flow_width = 36, .cylinder = 16, .cyl_tooth = 4, .layers = 6, .cyl_layers = 3,
+          .cycles = 192, .fig2_cycles = 16, .fig3_cycles = 192, .fig4_cycles = 16, .flow_cycles = 16,
           .cyl_cycles = 4, .sep_cycles = 16, .runs = 2, .settle = 4, .series_every = 1, .profile_every = 4,
           .flow_every = 4, .snapshot_every = 4, .trajectory_every = 2};
 }
