@@ -23,6 +23,14 @@ set(SANITIZE -fsanitize=address,undefined -fno-sanitize=unreachable -fno-sanitiz
   -fno-omit-frame-pointer)
 add_library(granseg_fuzz_core STATIC
   ${GRANSEG_ROOT}/src/scenario/config_parse.cpp
+  ${GRANSEG_ROOT}/src/scenario/config_keys.cpp
+  ${GRANSEG_ROOT}/src/scenario/config_validate.cpp
+  ${GRANSEG_ROOT}/src/scenario/config_value.cpp
+  ${GRANSEG_ROOT}/src/scenario/toml_reader.cpp
+  ${GRANSEG_ROOT}/src/scenario/run_plan.cpp
+  ${GRANSEG_ROOT}/src/scenario/contact_law.cpp
+  ${GRANSEG_ROOT}/src/scenario/base_shape.cpp
+  ${GRANSEG_ROOT}/src/geometry/base_profile.cpp
   ${GRANSEG_ROOT}/src/io/xyz.cpp
   ${GRANSEG_ROOT}/src/io/atomic_file.cpp
   ${GRANSEG_ROOT}/src/io/checkpoint.cpp)

@@ -24,7 +24,8 @@ jobs=${GRANSEG_FUZZ_JOBS:-2}
 
 if ! command -v clang++ >/dev/null 2>&1 || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
   echo "fuzz: installing clang and libFuzzer (clang, libclang-rt-14-dev)"
-  apt-get install -y clang libclang-rt-14-dev >/dev/null
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq && apt-get install -y -qq clang libclang-rt-14-dev >/dev/null
 fi
 
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ >/dev/null
