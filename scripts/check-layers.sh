@@ -13,7 +13,7 @@ declare -A allowed=(
   [measure]="core model geometry engine measure"
   [io]="core model geometry engine io"
   [app]="core model geometry engine scenario measure io app"
-  [api]="core model geometry engine scenario measure io app api"
+  [api]="core model geometry engine scenario measure io app api granseg"
 )
 bad=0
 for dir in */; do

@@ -3,10 +3,10 @@
 # Skips apt entirely when everything is already there.
 set -euo pipefail
 packages=(
-  cmake ninja-build g++ pkg-config git
-  libtomlplusplus-dev libcli11-dev libfmt-dev librandom123-dev libcairo2-dev
+  cmake ninja-build g++ pkg-config git dpkg-dev
+  libtomlplusplus-dev libcli11-dev libfmt-dev librandom123-dev libcairo2-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-matplotlib python3-numpy python3-ase
+  python3 python3-dev pybind11-dev python3-matplotlib python3-numpy python3-pandas python3-pytest python3-ase
   povray libopenmpi-dev openmpi-bin ffmpeg
 )
 missing=()

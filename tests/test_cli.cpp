@@ -73,9 +73,11 @@ TEST(Cli, Help) {
     EXPECT_NE(p.out.find(cmd), std::string::npos) << cmd << " missing from --help";
   const Proc v = granseg({"--version"});
   EXPECT_EQ(v.code, 0);
-  // The version and the commit the build was made from (looked up at build time, not
-  // at the last CMake configure), "-dirty" with uncommitted changes to tracked files.
-  EXPECT_TRUE(std::regex_search(v.out, std::regex(R"(^\d+\.\d+\.\d+ \(([0-9a-f]{7,}(-dirty)?|unknown)\)\s*$)")))
+  // The version, the commit the build was made from (looked up at build time, not at the
+  // last CMake configure; "-dirty" with uncommitted changes to tracked files), and the
+  // x86-64 level of the kernels that run.
+  EXPECT_TRUE(std::regex_search(
+      v.out, std::regex(R"(^granseg \d+\.\d+\.\d+ \(([0-9a-f]{7,}(-dirty)?|unknown), kernels [^)]+\)+\s*$)")))
       << v.out;
 }
 

@@ -22,6 +22,7 @@
 
 #include "engine/state.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csv_reader.hpp"
 #include "io/csv_writer.hpp"
 #include "core/errors.hpp"
 #include "io/run_json.hpp"
@@ -203,6 +204,28 @@ TEST(CsvWriter, WritesHeaderRowsAndTruncates) {
   // Without resume the file starts over.
   CsvWriter fresh(file, {"a"}, false);
   EXPECT_EQ(read_file(file), "a\n");
+}
+
+// What the writer quotes the reader reads back: commas, quotes and line breaks in cells,
+// empty cells, numbers in shortest round-trip form.
+TEST(CsvWriter, TheReaderReadsBackWhatItWrites) {
+  const auto dir = fs::temp_directory_path() / ("granseg-csv-quotes-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::vector<std::string> words{"plain", "a,b", "say \"hi\"", "two\nlines", "", "\"", ",", "x\r\ny"};
+  {
+    CsvWriter w(dir / "t.csv", {"k", "word", "value"}, false);
+    for (std::size_t k = 0; k < words.size(); ++k) w.row(static_cast<std::uint64_t>(k), words[k], 0.1 * static_cast<double>(k));
+  }
+  const CsvTable t = read_csv(dir / "t.csv");
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"k", "word", "value"}));
+  ASSERT_EQ(t.rows.size(), words.size());
+  for (std::size_t k = 0; k < words.size(); ++k) {
+    EXPECT_EQ(t.rows[k][0], std::to_string(k));
+    EXPECT_EQ(t.rows[k][1], words[k]) << k;
+    EXPECT_EQ(std::stod(t.rows[k][2]), 0.1 * static_cast<double>(k));
+  }
+  EXPECT_THROW(parse_csv("a,\"b\n1,2\n", "open.csv"), InputError);
+  fs::remove_all(dir);
 }
 
 TEST(CsvWriter, ResumeOnMissingFileWritesHeader) {

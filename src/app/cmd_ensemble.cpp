@@ -8,6 +8,7 @@
 #include <map>
 
 #include "app/commands.hpp"
+#include "app/helper_programs.hpp"
 #include "app/process_pool.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_reader.hpp"
@@ -160,8 +161,8 @@ bool is_sweep_dir(const fs::path& d) { return fs::exists(d / "summary.csv") && f
 }  // namespace
 
 void plot_runs(const std::vector<fs::path>& dirs, const fs::path& out) {
-  const std::string python = "/usr/bin/python3";
-  const std::string scripts = std::string(GRANSEG_SOURCE_DIR) + "/scripts/";
+  const std::string python = plot_python();
+  const std::string scripts = scripts_dir().string() + "/";
   std::vector<fs::path> runs;
   for (const auto& d : dirs) {
     if (!is_sweep_dir(d)) { runs.push_back(d); continue; }

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "app/commands.hpp"
+#include "app/helper_programs.hpp"
 #include "app/paper_job.hpp"
 #include "io/atomic_file.hpp"
 
@@ -23,7 +24,7 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-fs::path paper_script() { return fs::path(GRANSEG_SOURCE_DIR) / "scripts" / "paper_figures.py"; }
+fs::path paper_script() { return scripts_dir() / "paper_figures.py"; }
 
 // The separator: its purity maps, and the chosen point's snapshot and movie.
 void draw_separator(const PaperJob& job, const std::vector<fs::path>& data_dirs, DrawnFigures& d) {
@@ -125,7 +126,7 @@ std::string figure_kind(PaperFigure f) {
 
 void run_figure_script(const std::string& kind, const fs::path& png, const std::string& title,
                        const std::vector<fs::path>& data_dirs) {
-  std::vector<std::string> args{"/usr/bin/python3", paper_script().string(), kind, "--out", png.string(),
+  std::vector<std::string> args{plot_python(), paper_script().string(), kind, "--out", png.string(),
                                 "--title", title};
   for (const auto& d : data_dirs) args.push_back(d.string());
   run_and_wait(args, fmt::format("paper: the figure script ({})", command_line(args)));

@@ -21,6 +21,7 @@ struct GrainExit {
 
 template <int D>
 struct State {
+  static constexpr int kDimension = D;
   std::vector<Vec<D>> pos, vel, force;
   std::vector<Spin<D>> spin, torque;
   std::vector<double> diameter, inv_mass, inv_inertia;

@@ -1,5 +1,4 @@
-// granseg: the command line. Parses arguments and hands each subcommand to its
-// function; maps errors to the exit codes (2 bad input, 3 unstable, 1 other); work
+// The granseg command line. Parses arguments and hands each subcommand to its function; maps errors to the exit codes (2 bad input, 3 unstable, 1 other); work
 // stopped by SIGINT/SIGTERM ends by that signal once its checkpoints are written.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -10,6 +9,7 @@
 
 #include "app/bench.hpp"
 #include "app/build_info.hpp"
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/run_driver.hpp"
 #include "core/errors.hpp"
@@ -175,10 +175,11 @@ void dispatch(const Commands& c, Args& a) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int granseg::cli_main(int argc, char** argv) {
   CLI::App app{"granseg: vibrated granular layers on a sawtooth base (Rapaport's segregation model)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(build_version()) + " (" + build_commit() + ")");
+  app.set_version_flag("--version", fmt::format("granseg {} ({}, kernels {})", build_version(), build_commit(),
+                                                build_kernels()));
   Args args;
   Commands commands{};
   add_run_commands(app, args, commands);
