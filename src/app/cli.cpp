@@ -95,8 +95,8 @@ void add_experiment_commands(CLI::App& app, Args& a, Commands& c) {
   c.sweep->add_option("--out", a.out, "sweep directory (default runs/sweep)");
   c.sweep->add_option("--jobs", a.jobs, "runs at a time on this machine (default: all cores)");
 
-  c.bench = app.add_subcommand("bench", "ns per particle-step on a standard system (saw2d, cyl3d)");
-  c.bench->add_option("--system", a.system, "saw2d (the Fig. 2 system) or cyl3d (3D grooved cylinder)");
+  c.bench = app.add_subcommand("bench", "ns per particle-step on a standard system (saw2d, cyl3d, bed3d)");
+  c.bench->add_option("--system", a.system, "saw2d (the Fig. 2 system), cyl3d (3D grooved cylinder) or bed3d (3D periodic bed on a flat base)");
   c.bench->add_option("--threads", a.bench_threads, "thread counts to measure (default: 1 and all cores)");
   c.bench->add_option("--steps", a.bench_steps, "timed steps (after the warm-up)");
   c.bench->add_option("--warmup", a.bench_warmup, "untimed steps first (half settling, half driven)");

@@ -24,7 +24,13 @@ std::vector<std::string> bench_system_sets(const std::string& system) {
     // 33% large grains of 1.35-1.5, tooth width 8.2 (the paper's 11 grooves over radius 90).
     return {"system.dimension=3", "system.geometry=cylinder", "system.width=60", "system.height=60",
             "grains.large.diameter=1.5", "grains.large.fraction=0.33", "base.tooth_width=8.2"};
-  throw InputError(fmt::format("bench: unknown --system '{}' (known: saw2d, cyl3d)", system));
+  if (system == "bed3d")
+    // The like-for-like 3D bed of the LAMMPS comparison (bench/lammps/in.bed3d): 40 x 40,
+    // periodic sides, a flat base, 8 layers (13 369 spheres), linear spring k = 1000, the
+    // history-free transverse force, dt 0.005, skin 0.3.
+    return {"system.dimension=3", "system.geometry=box", "system.width=40", "system.depth=40",
+            "system.sides=periodic", "base.shape=flat", "contact.law=linear", "contact.stiffness=1000"};
+  throw InputError(fmt::format("bench: unknown --system '{}' (known: saw2d, cyl3d, bed3d)", system));
 }
 
 namespace {
