@@ -8,9 +8,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -102,6 +105,24 @@ void expect_png(const fs::path& p) {
   EXPECT_EQ(std::string(sig + 1, 3), "PNG") << p;
 }
 
+// The points a figure drew, by line label, from the NAME.lines.csv the script writes beside
+// NAME.png (panel,line,label,x,y).
+std::map<std::string, std::vector<std::pair<double, double>>> drawn_lines(const fs::path& png) {
+  fs::path csv = png;
+  csv.replace_extension(".lines.csv");
+  std::ifstream in(csv);
+  std::string row;
+  std::getline(in, row);
+  std::map<std::string, std::vector<std::pair<double, double>>> lines;
+  while (std::getline(in, row)) {
+    std::vector<std::string> f;
+    std::stringstream ss(row);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    if (f.size() == 5) lines[f[2]].emplace_back(std::stod(f[3]), std::stod(f[4]));
+  }
+  return lines;
+}
+
 }  // namespace
 
 TEST(PlotScript, DrawsEveryFigure) {
@@ -114,6 +135,20 @@ TEST(PlotScript, DrawsEveryFigure) {
   for (const char* name : {"all.png", "com.png", "profiles.png", "flow.png",
                            "trajectories.png", "energy.png"})
     expect_png(d / name);
+  // The centre-of-mass figure draws the series itself: every row, the values written (to
+  // the 6 digits the file holds).
+  auto com = drawn_lines(d / "com.png");
+  ASSERT_EQ(com["large"].size(), 101u);
+  ASSERT_EQ(com["small"].size(), 101u);
+  for (const auto& [cycle, x] : com["large"])
+    EXPECT_NEAR(x, 30.0 - 15.0 * (1.0 - std::exp(-cycle / 500.0)), 1e-4) << "cycle " << cycle;
+  for (const auto& [cycle, x] : com["small"])
+    EXPECT_NEAR(x, 30.0 + 2.6 * (1.0 - std::exp(-cycle / 500.0)), 1e-4) << "cycle " << cycle;
+  // The profile figure draws the last profile's large-grain curve: falling from left to right.
+  std::size_t falling = 0;
+  for (const auto& [label, pts] : drawn_lines(d / "profiles.png"))
+    if (pts.size() == 12 && pts.front().second > pts.back().second + 1.0) ++falling;
+  EXPECT_GE(falling, 1u) << "no profile curve of the large grains";
   fs::remove_all(d);
 }
 
