@@ -15,12 +15,24 @@ if(GRANSEG_PORTABLE AND GRANSEG_X86)
   add_test(NAME Portable.BaselineKernelsGiveTheSameBits
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/portable_same_bits.sh $<TARGET_FILE:granseg>)
 endif()
-# The Python module's tests (pytest), against the build tree's module and binary.
+# The Python module's tests (pytest), against the build tree's module and binary. Under the
+# sanitizers the interpreter is not instrumented, so the sanitizer runtime is preloaded
+# into it (it must come first in the process) and the module's code is checked too.
 if(GRANSEG_PYTHON_BUILT)
+  set(granseg_python_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GRANSEG_BINARY=$<TARGET_FILE:granseg>;OMP_WAIT_POLICY=passive")
+  if(GRANSEG_SANITIZE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE granseg_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so
+                    OUTPUT_VARIABLE granseg_ubsan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND granseg_python_env "LD_PRELOAD=${granseg_asan_runtime}:${granseg_ubsan_runtime}")
+  endif()
   add_test(NAME Python.pytest COMMAND ${GRANSEG_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT
-                       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GRANSEG_BINARY=$<TARGET_FILE:granseg>;OMP_WAIT_POLICY=passive")
+  set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${granseg_python_env}")
 endif()
 # `cmake --install` into an empty prefix: the installed granseg runs and plots, Python
-# imports the installed module, and a consumer project links granseg::granseg.
-add_test(NAME Install.RunPlotImportAndLink COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.sh ${CMAKE_BINARY_DIR})
+# imports the installed module, and a consumer project links granseg::granseg. What a user
+# installs is the release build, so the sanitizer build does not install itself.
+if(NOT GRANSEG_SANITIZE)
+  add_test(NAME Install.RunPlotImportAndLink COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.sh ${CMAKE_BINARY_DIR})
+endif()
