@@ -27,6 +27,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# The HTTP server of `granseg view` (Debian's libcpp-httplib-dev).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(RANDOM123_INCLUDE Random123/philox.h REQUIRED)
 # MPI is optional: `granseg sweep` spreads runs over ranks when it is there.
 option(GRANSEG_MPI "Build granseg sweep with MPI support when MPI is found" ON)
@@ -99,7 +101,7 @@ target_include_directories(granseg_deps INTERFACE ${CMAKE_SOURCE_DIR}/src ${CMAK
 target_compile_definitions(granseg_deps INTERFACE GRANSEG_VERSION="${PROJECT_VERSION}"
                            GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(granseg_deps INTERFACE tomlplusplus::tomlplusplus CLI11::CLI11 fmt::fmt
-                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PkgConfig::CAIRO ${CMAKE_DL_LIBS})
+                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PkgConfig::CAIRO PkgConfig::HTTPLIB ${CMAKE_DL_LIBS})
 if(GRANSEG_MPI AND MPI_CXX_FOUND)
   target_link_libraries(granseg_deps INTERFACE MPI::MPI_CXX)
   target_compile_definitions(granseg_deps INTERFACE GRANSEG_HAVE_MPI)

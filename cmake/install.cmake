@@ -1,6 +1,6 @@
 # `cmake --install`: the executable, the library (with its builds for higher x86-64 levels
 # in lib/glibc-hwcaps/), the public header, the CMake package (find_package(granseg)), the
-# plotting scripts, and the Python module (python/CMakeLists.txt); `cpack -G DEB` packs
+# plotting scripts, the page of `granseg view` (share/granseg/view), and the Python module (python/CMakeLists.txt); `cpack -G DEB` packs
 # the same tree.
 include(CMakePackageConfigHelpers)
 
@@ -17,6 +17,7 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/granseg DESTINATION ${CMAKE_INSTAL
 install(FILES ${CMAKE_SOURCE_DIR}/scripts/granseg_plot.py ${CMAKE_SOURCE_DIR}/scripts/paper_figures.py
               ${CMAKE_SOURCE_DIR}/scripts/sweep_plot.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/granseg/scripts COMPONENT runtime)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/share/view/ DESTINATION ${CMAKE_INSTALL_DATADIR}/granseg/view COMPONENT runtime)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime
         FILES_MATCHING PATTERN "*.md" PATTERN figures EXCLUDE)

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-matplotlib python3-numpy python3-pandas python3-pytest python3-ase
   povray libopenmpi-dev openmpi-bin ffmpeg
+  libcpp-httplib-dev chromium curl
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -18,4 +19,12 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# Node.js and npm drive the browser tests of `granseg view` (tests/view, playwright-core
+# from npm): Debian's when no Node.js with npm is there already.
+if ! command -v npm >/dev/null 2>&1; then
+  echo "install-deps: installing nodejs npm"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends nodejs npm
 fi

@@ -24,3 +24,11 @@ endif()
 # `cmake --install` into an empty prefix: the installed granseg runs and plots, Python
 # imports the installed module, and a consumer project links granseg::granseg.
 add_test(NAME Install.RunPlotImportAndLink COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.sh ${CMAKE_BINARY_DIR})
+# `granseg view` in headless Chromium (tests/view): grains on the canvas, the scrubber, live
+# curves, the 3D page. Not in the sanitizer build: the server's code runs under the
+# sanitizers in the GoogleTests (test_view_server.cpp); Chromium and a run in an
+# instrumented binary would only add minutes.
+if(NOT GRANSEG_SANITIZE)
+  add_test(NAME View.Browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view/run_view_tests.sh $<TARGET_FILE:granseg>)
+  set_tests_properties(View.Browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 ENVIRONMENT OMP_WAIT_POLICY=passive)
+endif()

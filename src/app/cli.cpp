@@ -32,10 +32,12 @@ struct Args {
   double fps = 10;
   std::vector<int> bench_threads;
   std::int64_t bench_steps = 5000, bench_warmup = 4000;
+  std::string host = "127.0.0.1";
+  int port = 8080;
 };
 
 struct Commands {
-  CLI::App *run, *resume, *check, *render, *plot, *ensemble, *paper, *sweep, *bench;
+  CLI::App *run, *resume, *check, *render, *plot, *ensemble, *paper, *sweep, *bench, *view;
 };
 
 void add_run_commands(CLI::App& app, Args& a, Commands& c) {
@@ -80,6 +82,13 @@ void add_output_commands(CLI::App& app, Args& a, Commands& c) {
   c.plot = app.add_subcommand("plot", "the run's figures (profiles, centre of mass, trajectories, flow)");
   c.plot->add_option("DIR", a.dirs, "run directories")->required();
   c.plot->add_option("--out", a.out, "combined PNG (default: only DIR/figures/*.png)");
+}
+
+void add_view_command(CLI::App& app, Args& a, Commands& c) {
+  c.view = app.add_subcommand("view", "watch a run (or an ensemble, a paper experiment) in the browser, live while it runs");
+  c.view->add_option("DIR", a.dir, "run directory, or a folder of runs")->required()->check(CLI::ExistingDirectory);
+  c.view->add_option("--port", a.port, "TCP port (default 8080; 0: any free port)");
+  c.view->add_option("--host", a.host, "address to listen on (default 127.0.0.1: this machine only)");
 }
 
 void add_experiment_commands(CLI::App& app, Args& a, Commands& c) {
@@ -167,6 +176,8 @@ void dispatch(const Commands& c, Args& a) {
     run_sweep(a.sweep_file, a.out.empty() ? fs::path("runs/sweep") : fs::path(a.out), a.jobs);
   } else if (*c.bench) {
     bench(a);
+  } else if (*c.view) {
+    run_view(a.dir, a.host, a.port);
   } else if (*c.ensemble) {
     run_ensemble(a.config, a.sets, a.runs, a.jobs, a.out.empty() ? fs::path("runs/ensemble") : fs::path(a.out),
                  a.quiet, a.threads);
@@ -185,6 +196,7 @@ int granseg::cli_main(int argc, char** argv) {
   add_run_commands(app, args, commands);
   add_output_commands(app, args, commands);
   add_experiment_commands(app, args, commands);
+  add_view_command(app, args, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

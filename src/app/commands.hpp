@@ -64,4 +64,8 @@ void run_paper(const std::string& figure, bool quick, const std::filesystem::pat
 // under mpirun the runs spread over the ranks.
 void run_sweep(const std::string& sweep_file, const std::filesystem::path& out, int jobs);
 
+// `granseg view DIR`: serves the page for the run (or runs) under `dir` at host:port
+// (port 0: a free one), prints its URL, and serves until SIGINT or SIGTERM.
+void run_view(const std::filesystem::path& dir, const std::string& host, int port);
+
 }  // namespace granseg

@@ -67,22 +67,28 @@ bool has_matplotlib(const std::string& python) {
 
 }  // namespace
 
-fs::path scripts_dir() {
-  if (const char* env = std::getenv("GRANSEG_SCRIPTS"); env != nullptr && *env != '\0') {
-    if (!holds_scripts(env)) throw InputError(fmt::format("GRANSEG_SCRIPTS={}: no granseg_plot.py there", env));
-    return env;
-  }
+fs::path installed_share_dir(const std::string& sub, const fs::path& source_sub, const std::string& marker) {
   std::vector<fs::path> candidates;
   std::error_code ec;
   for (const fs::path& from : {this_object(), fs::read_symlink("/proc/self/exe", ec)}) {
     if (from.empty()) continue;
     // PREFIX/bin/granseg, PREFIX/lib/libgranseg.so, PREFIX/lib/glibc-hwcaps/LEVEL/libgranseg.so
     for (fs::path dir = from.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path())
-      candidates.push_back(dir.parent_path() / "share" / "granseg" / "scripts");
+      candidates.push_back(dir.parent_path() / "share" / "granseg" / sub);
   }
-  candidates.push_back(fs::path(GRANSEG_SOURCE_DIR) / "scripts");
+  candidates.push_back(fs::path(GRANSEG_SOURCE_DIR) / source_sub);
   for (const auto& c : candidates)
-    if (holds_scripts(c)) return c;
+    if (fs::is_regular_file(c / marker, ec)) return c;
+  return {};
+}
+
+fs::path scripts_dir() {
+  if (const char* env = std::getenv("GRANSEG_SCRIPTS"); env != nullptr && *env != '\0') {
+    if (!holds_scripts(env)) throw InputError(fmt::format("GRANSEG_SCRIPTS={}: no granseg_plot.py there", env));
+    return env;
+  }
+  fs::path found = installed_share_dir("scripts", "scripts", "granseg_plot.py");
+  if (!found.empty()) return found;
   throw InputError("granseg's plotting scripts are not installed beside it (share/granseg/scripts); set "
                    "GRANSEG_SCRIPTS to their folder");
 }
