@@ -19,6 +19,16 @@ run=$work/run
 # The plots with the installed scripts, not the source tree's.
 GRANSEG_SOURCE_HIDDEN=1 "$prefix/bin/granseg" plot "$run" >/dev/null
 [[ -s $run/figures/com.png ]]
+# The page of `granseg view`, installed, and served by the installed binary.
+[[ -s $prefix/share/granseg/view/index.html && -s $prefix/share/granseg/view/view.js ]]
+"$prefix/bin/granseg" view "$run" --port 0 >"$work/view.out" &
+view_pid=$!
+for _ in $(seq 50); do grep -q http "$work/view.out" && break; sleep 0.1; done
+url=$(grep -o 'http://[0-9.:]*/' "$work/view.out")
+curl -sf "$url" | cmp - "$prefix/share/granseg/view/index.html"
+curl -sf "${url}api/run?run=" | grep -q '"status":"finished"'
+kill -INT "$view_pid"
+wait "$view_pid"
 PYTHONPATH=$prefix/lib/python3/dist-packages /usr/bin/python3 -c "
 import granseg
 r = granseg.read_run('$run')

@@ -114,10 +114,12 @@ async function main() {
       await page.waitForFunction((k) => window.granseg.shown && window.granseg.shown.cycle === window.granseg.info.snapshots[k] && !window.granseg.loading, i, { timeout: 10000 });
       return { cycle: await page.evaluate(() => window.granseg.shown.cycle), px: await page.evaluate(PIXELS, "view2d") };
     };
+    await page.uncheck("#follow");  // a new snapshot would otherwise move the player on
     const first = await scrub(0);
     const later = await scrub(await page.evaluate(() => window.granseg.info.snapshots.length - 1));
     check(first.cycle !== later.cycle && first.px.hash !== later.px.hash,
       `scrubber: cycle ${first.cycle} -> ${later.cycle}, pixels changed`);
+    await page.check("#follow");
 
     // The curves gain points while the run writes (no reload).
     const before = await page.evaluate(() => ({
