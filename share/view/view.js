@@ -518,6 +518,15 @@ function plot(canvas, title, xlabel, lines, marker) {
       started = true;
     }
     ctx.stroke();
+    if (l.x.length <= 60) {  // few samples: each one marked
+      ctx.fillStyle = rgb(l.colour);
+      for (let i = 0; i < l.x.length; i++) {
+        if (!Number.isFinite(l.y[i])) continue;
+        ctx.beginPath();
+        ctx.arc(sx(l.x[i]), sy(l.y[i]), 2.5, 0, 2 * Math.PI);
+        ctx.fill();
+      }
+    }
     const tw = ctx.measureText(l.label).width;
     lx -= tw;
     ctx.fillStyle = rgb(l.colour);
