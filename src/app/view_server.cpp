@@ -88,6 +88,7 @@ std::string run_signature(const fs::path& run) {
 }
 
 constexpr std::size_t kCachedFrames = 6;
+constexpr std::size_t kThreads = 32;
 constexpr auto kEventPoll = std::chrono::milliseconds(200);
 constexpr int kHeartbeatPolls = 5;      // a comment line every second finds a client that left
 constexpr int kStreamPolls = 150;       // an event stream lasts 30 s; the browser reconnects
@@ -164,6 +165,9 @@ struct ViewServer::Impl {
 };
 
 void ViewServer::Impl::routes() {
+  // A thread per open connection: a page holds an event stream and up to six keep-alive
+  // connections, and a few pages may be open at once.
+  http.new_task_queue = [] { return new httplib::ThreadPool(kThreads); };
   http.set_payload_max_length(1 << 16);
   http.set_default_headers({{"X-Content-Type-Options", "nosniff"}, {"Cache-Control", "no-store"},
                             {"Referrer-Policy", "no-referrer"}});
