@@ -23,6 +23,7 @@ const state = {
   shown: null,        // the decoded frame on screen
   playing: false,
   loading: false,
+  request: 0,         // counts frame requests; a stale answer is dropped
   zTop: 0,            // 2D: the highest grain top seen (the picture's height never shrinks)
   events: null,
   rate: null,         // first status seen: {t, cycles}, for the time left
@@ -77,11 +78,11 @@ async function showIndex(i) {
   i = Math.max(0, Math.min(snaps.length - 1, i));
   state.index = i;
   $("scrub").value = i;
-  const run = state.run;
+  const token = ++state.request;  // only the newest request is shown (scrubbing fires many)
   state.loading = true;
   try {
     const f = await loadFrame(snaps[i]);
-    if (run !== state.run) return;
+    if (token !== state.request) return;
     state.shown = f;
     if (state.playing && i + 1 < snaps.length) loadFrame(snaps[i + 1]).catch(() => {});
     $("frame-label").textContent = `cycle ${f.cycle} (${i + 1}/${snaps.length}), ${f.n} grains`;
@@ -90,7 +91,7 @@ async function showIndex(i) {
   } catch (e) {
     $("hint").textContent = String(e.message || e);
   } finally {
-    state.loading = false;
+    if (token === state.request) state.loading = false;
   }
 }
 
@@ -645,6 +646,7 @@ async function selectRun(run) {
   state.index = 0;
   state.zTop = 0;
   state.rate = null;
+  state.request++;
   view3d.geometryKey = null;
   if (location.hash.slice(1) !== `run=${encodeURIComponent(run)}`) history.replaceState(null, "", `#run=${encodeURIComponent(run)}`);
   if (state.events) state.events.close();
