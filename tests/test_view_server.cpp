@@ -190,12 +190,15 @@ TEST_F(ViewServerTest, RefusesPathsOutOfTheFolder) {
 TEST_F(ViewServerTest, AnswersBadRequestsAndKeepsServing) {
   EXPECT_EQ(status_of(raw_request(port, "GARBAGE\r\n\r\n")), 400);
   EXPECT_EQ(status_of(raw_request(port, "GET /api/list HTTP/9.9\r\n\r\n")), 400);
-  EXPECT_NE(status_of(raw_request(port, "POST /api/list HTTP/1.1\r\nHost: x\r\nContent-Length: 3\r\nConnection: close\r\n\r\nabc")), 200);
+  EXPECT_NE(status_of(raw_request(port, "POST /api/list HTTP/1.1\r\nHost: localhost\r\nContent-Length: 3\r\nConnection: close\r\n\r\nabc")), 200);
   EXPECT_EQ(status_of(get(port, "/api/frame?run=&cycle=abc")), 400);
   EXPECT_EQ(status_of(get(port, "/api/frame?run=&cycle=-1")), 400);
   EXPECT_EQ(status_of(get(port, "/api/frame?run=&cycle=99")), 404);
   EXPECT_EQ(status_of(get(port, "/api/series?run=&from=x")), 400);
   EXPECT_EQ(status_of(get(port, "/nothing-here")), 404);
+  // Another host name (DNS rebinding) is refused; this machine's names are answered.
+  EXPECT_EQ(status_of(raw_request(port, "GET /api/list HTTP/1.1\r\nHost: evil.example:80\r\nConnection: close\r\n\r\n")), 403);
+  EXPECT_EQ(status_of(raw_request(port, "GET /api/list HTTP/1.1\r\nHost: 127.0.0.1:8080\r\nConnection: close\r\n\r\n")), 200);
   // A client that leaves in the middle of its request's headers.
   const int fd = connect_to(port);
   ASSERT_GE(fd, 0);
@@ -268,7 +271,7 @@ TEST_F(ViewServerTest, EventStreamReportsChangesAndSurvivesALeavingClient) {
   for (int k = 0; k < 3; ++k) {
     const int fd = connect_to(port);
     ASSERT_GE(fd, 0);
-    const std::string req = "GET /api/events?run= HTTP/1.1\r\nHost: x\r\n\r\n";
+    const std::string req = "GET /api/events?run= HTTP/1.1\r\nHost: localhost\r\n\r\n";
     (void)!::write(fd, req.data(), req.size());
     const std::string first = read_until(fd, "event: change", 3000);
     EXPECT_NE(first.find("text/event-stream"), std::string::npos) << first;
@@ -278,7 +281,7 @@ TEST_F(ViewServerTest, EventStreamReportsChangesAndSurvivesALeavingClient) {
   // A client that stays hears of a new row.
   const int fd = connect_to(port);
   ASSERT_GE(fd, 0);
-  const std::string req = "GET /api/events?run= HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string req = "GET /api/events?run= HTTP/1.1\r\nHost: localhost\r\n\r\n";
   (void)!::write(fd, req.data(), req.size());
   EXPECT_NE(read_until(fd, "event: change", 3000).find("event: change"), std::string::npos);
   std::ofstream(root / "series.csv", std::ios::app) << "5.5\n";

@@ -99,6 +99,7 @@ struct ViewServer::Impl {
   fs::path root, page;
   httplib::Server http;
   std::atomic<bool> stopping{false};
+  bool loopback = true;  // bound to this machine only: requests must name it in their Host
 
   std::mutex mutex;  // guards the caches
   std::map<std::string, std::pair<fs::file_time_type, std::shared_ptr<const ViewGeometry>>> geometries;
@@ -169,6 +170,17 @@ void ViewServer::Impl::routes() {
   // connections, and a few pages may be open at once.
   http.new_task_queue = [] { return new httplib::ThreadPool(kThreads); };
   http.set_payload_max_length(1 << 16);
+  // A page from elsewhere that rebinds its own host name to 127.0.0.1 sends that name as
+  // Host: a server for this machine only answers the names of this machine.
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (!loopback) return httplib::Server::HandlerResponse::Unhandled;
+    std::string host = req.get_header_value("Host");
+    const auto colon = host.rfind(':');
+    if (colon != std::string::npos && host.find(']', colon) == std::string::npos) host.resize(colon);
+    if (host == "127.0.0.1" || host == "localhost" || host == "[::1]") return httplib::Server::HandlerResponse::Unhandled;
+    fail(res, 403, "this server answers requests for 127.0.0.1 and localhost only");
+    return httplib::Server::HandlerResponse::Handled;
+  });
   http.set_default_headers({{"X-Content-Type-Options", "nosniff"}, {"Cache-Control", "no-store"},
                             {"Referrer-Policy", "no-referrer"}});
   http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
@@ -294,6 +306,7 @@ ViewServer::ViewServer(const fs::path& dir, const fs::path& page_dir) : impl_(st
 ViewServer::~ViewServer() = default;
 
 int ViewServer::bind(const std::string& host, int port) {
+  impl_->loopback = host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
   const int got = port == 0 ? impl_->http.bind_to_any_port(host) : (impl_->http.bind_to_port(host, port) ? port : -1);
   if (got <= 0) throw InputError(fmt::format("view: cannot listen on {}:{} (in use, or not an address of this machine)", host, port));
   return got;
