@@ -158,6 +158,25 @@ TEST(ViewFiles, ResolveUnderKeepsInside) {
   fs::remove_all(root.string() + "-x");
 }
 
+TEST(ViewFiles, FindsTheRunsAndFiguresOfAnEnsemble) {
+  TempDir tmp{"granseg-view-files"};
+  const fs::path root = fs::canonical(tmp.path()) / "ens";
+  write(root / "run-01" / "series.csv", "cycle\n");
+  write(root / "run-02" / "run.json", "{}");
+  write(root / "mean" / "series.csv", "cycle\n");
+  write(root / "mean" / "figures" / "com.png", "png");
+  write(root / "paper" / "fig2" / "ensemble" / "run-01" / "series.csv", "cycle\n");  // four levels down
+  write(root / "run-01" / "snapshots" / "x" / "series.csv", "cycle\n");
+  write(root / ".hidden" / "series.csv", "cycle\n");
+  write(root / "notes" / "readme.txt", "x");
+  write(tmp / "outside" / "series.csv", "cycle\n");
+  fs::create_directory_symlink(tmp / "outside", root / "link-out");
+  EXPECT_EQ(find_runs(root), (std::vector<std::string>{"mean", "run-01", "run-02"}));
+  EXPECT_EQ(find_figures(root), (std::vector<std::string>{"mean/figures/com.png"}));
+  write(root / "series.csv", "cycle\n");
+  EXPECT_EQ(find_runs(root).front(), "");
+}
+
 TEST(ViewFiles, SnapshotCyclesSkipTemporaries) {
   TempDir tmp{"granseg-view-files"};
   write(tmp / "snapshots" / "00000020.xyz", "");

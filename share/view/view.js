@@ -669,7 +669,9 @@ function showFigures() {
   if (!listing) return;
   const prefix = state.run ? `${state.run}/` : "";
   const mine = listing.figures.filter((f) => f.startsWith(prefix));
-  const others = listing.figures.filter((f) => !f.startsWith(prefix) && /(^|\/)mean\//.test(f));
+  // Beside the run's own: the figures of the means, and those of no run (an experiment's).
+  const inRun = (f) => listing.runs.some((r) => r !== "" && f.startsWith(`${r}/`));
+  const others = listing.figures.filter((f) => !f.startsWith(prefix) && (/(^|\/)mean\//.test(f) || !inRun(f)));
   for (const f of [...mine, ...others]) {
     const fig = document.createElement("figure");
     const a = document.createElement("a");
