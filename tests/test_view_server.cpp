@@ -283,6 +283,12 @@ TEST_F(ViewServerTest, SnapshotThatDoesNotParseIsAnErrorNotACrash) {
   const std::string r = get(port, "/api/frame?run=&cycle=30");
   EXPECT_EQ(status_of(r), 422) << r;
   EXPECT_EQ(status_of(get(port, "/api/frame?run=&cycle=10")), 200);
+  // A config.toml that does not parse leaves the run without geometry, not without answers.
+  write(root / "config.toml", "[system]\nwidth = \"wide\"\n");
+  const auto run = nlohmann::json::parse(body_of(get(port, "/api/run?run=")));
+  EXPECT_TRUE(run["geometry"].is_null());
+  EXPECT_NE(run["geometry_error"].get<std::string>().find("width"), std::string::npos) << run.dump();
+  EXPECT_EQ(run["snapshots"], (nlohmann::json{10, 30}));
 }
 
 TEST_F(ViewServerTest, EventStreamReportsChangesAndSurvivesALeavingClient) {

@@ -213,7 +213,11 @@ void ViewServer::Impl::routes() {
     if (!run) return;
     json out{{"now", iso_time_now()}, {"snapshots", snapshot_cycles(*run)}, {"geometry", nullptr},
              {"status", nullptr}};
-    if (const auto g = geometry(*run)) out["geometry"] = geometry_json(*g);
+    try {
+      if (const auto g = geometry(*run)) out["geometry"] = geometry_json(*g);
+    } catch (const InputError& e) {  // a config.toml this granseg does not read: curves and status still
+      out["geometry_error"] = e.what();
+    }
     const json status = json::parse(slurp(*run / "run.json"), nullptr, false);
     if (!status.is_discarded()) out["status"] = status;
     res.set_content(out.dump(), "application/json");
