@@ -24,6 +24,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(ZLIB REQUIRED)  # the compressed .vtp files
 find_package(OpenMP REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
@@ -99,7 +100,7 @@ target_include_directories(granseg_deps INTERFACE ${CMAKE_SOURCE_DIR}/src ${CMAK
 target_compile_definitions(granseg_deps INTERFACE GRANSEG_VERSION="${PROJECT_VERSION}"
                            GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(granseg_deps INTERFACE tomlplusplus::tomlplusplus CLI11::CLI11 fmt::fmt
-                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PkgConfig::CAIRO ${CMAKE_DL_LIBS})
+                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX PkgConfig::CAIRO ZLIB::ZLIB ${CMAKE_DL_LIBS})
 if(GRANSEG_MPI AND MPI_CXX_FOUND)
   target_link_libraries(granseg_deps INTERFACE MPI::MPI_CXX)
   target_compile_definitions(granseg_deps INTERFACE GRANSEG_HAVE_MPI)

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-matplotlib python3-numpy python3-pandas python3-pytest python3-ase
   povray libopenmpi-dev openmpi-bin ffmpeg
+  zlib1g-dev python3-vtk9 paraview python3-paraview xvfb xauth
 )
 missing=()
 for p in "${packages[@]}"; do

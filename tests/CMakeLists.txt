@@ -24,3 +24,11 @@ endif()
 # `cmake --install` into an empty prefix: the installed granseg runs and plots, Python
 # imports the installed module, and a consumer project links granseg::granseg.
 add_test(NAME Install.RunPlotImportAndLink COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.sh ${CMAKE_BINARY_DIR})
+# The VTK files read by VTK itself (python3-vtk9), and scripts/paraview_state.py rendering
+# runs under pvbatch (paraview, python3-paraview, xvfb); each skips when its tool is absent.
+foreach(name IN ITEMS vtk_files paraview_state)
+  add_test(NAME Vtk.${name} COMMAND /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/vtk/test_${name}.py)
+  set_tests_properties(Vtk.${name} PROPERTIES ENVIRONMENT "GRANSEG_BINARY=$<TARGET_FILE:granseg>;OMP_WAIT_POLICY=passive"
+                       SKIP_REGULAR_EXPRESSION "[0-9]+ skipped in")
+endforeach()

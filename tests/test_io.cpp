@@ -492,9 +492,9 @@ TEST(Vtp, ParsesAsXmlWithOnePointPerGrain) {
   TempDir dir;
   const auto s2 = random_state<2>(25, 7, 1.0);
   const auto s3 = random_state<3>(31, 8, 1.0);
-  write_file_atomic(dir / "f2.vtp", format_vtp(s2, 2.5));
-  write_file_atomic(dir / "f3.vtp", format_vtp(s3, 3.0));
-  write_file_atomic(dir / "f0.vtp", format_vtp(State<3>{}, 0.0));
+  write_file_atomic(dir / "f2.vtp", format_vtp(s2, SnapshotClock{2.5}, VtkFormat::ascii));
+  write_file_atomic(dir / "f3.vtp", format_vtp(s3, SnapshotClock{3.0}, VtkFormat::ascii));
+  write_file_atomic(dir / "f0.vtp", format_vtp(State<3>{}, SnapshotClock{}, VtkFormat::ascii));
   write_plain(dir / "check.py", R"(import sys
 import xml.etree.ElementTree as ET
 for path, n in zip(sys.argv[1::2], map(int, sys.argv[2::2])):
@@ -525,7 +525,7 @@ print("ok")
                                     quote(dir / "f0.vtp"))),
             0);
   // 2D points sit in the x-z plane.
-  const auto text = format_vtp(s2, 0.0);
+  const auto text = format_vtp(s2, SnapshotClock{}, VtkFormat::ascii);
   EXPECT_TRUE(contains(text, fmt::format("{} 0 {}", s2.pos[0][0], s2.pos[0][1])));
 }
 

@@ -109,7 +109,9 @@ class Driver {
     if (!separator_) separator_ = std::make_unique<SeparatorRun<D>>(cfg_, plan_, *engine_);
     for (const auto& o : observers_)
       writers_.emplace_back(dir_ / (std::string(o->name()) + ".csv"), o->columns(), resume);
-    snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, dir_);
+    std::optional<double> resumed_at;
+    if (resume) resumed_at = plan_.cycle_of(engine_->state().step);
+    snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, engine_->params(), dir_, resumed_at);
     set_status("running", "");
   }
 

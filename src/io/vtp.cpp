@@ -1,15 +1,11 @@
 #include "io/vtp.hpp"
 
 #include <array>
-#include <iterator>
-
-#include <fmt/format.h>
 
 namespace granseg {
 namespace {
 
 using V3 = std::array<double, 3>;
-using Out = std::back_insert_iterator<std::string>;
 
 V3 to3(const Vec2& a) { return {a[0], 0.0, a[1]}; }
 V3 to3(const Vec3& a) { return {a[0], a[1], a[2]}; }
@@ -18,56 +14,47 @@ V3 to3(const Vec3& a) { return {a[0], a[1], a[2]}; }
 V3 omega3(double w) { return {0.0, -w, 0.0}; }
 V3 omega3(const Vec3& w) { return to3(w); }
 
-template <class F>
-void array(Out it, const char* type, const char* name, int components, std::size_t n, F value) {
-  fmt::format_to(it, "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">\n",
-                 type, name, components);
-  for (std::size_t i = 0; i < n; ++i) {
-    fmt::format_to(it, "          ");
-    value(it, i);
-    fmt::format_to(it, "\n");
-  }
-  fmt::format_to(it, "        </DataArray>\n");
+template <class T, class F>
+std::vector<double> triples(const std::vector<T>& v, F to) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& x : v)
+    for (double c : to(x)) out.push_back(c);
+  return out;
 }
-
-void triple(Out it, const V3& v) { fmt::format_to(it, "{} {} {}", v[0], v[1], v[2]); }
 
 }  // namespace
 
 template <int D>
-std::string format_vtp(const State<D>& state, double cycle) {
+std::string format_vtp(const State<D>& state, const SnapshotClock& clock, VtkFormat format) {
   const std::size_t n = state.size();
-  std::string out;
-  out.reserve(1024 + n * 250);
-  Out it(out);
-  fmt::format_to(it,
-                 "<?xml version=\"1.0\"?>\n"
-                 "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-                 "  <PolyData>\n"
-                 "    <FieldData>\n"
-                 "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>\n"
-                 "    </FieldData>\n"
-                 "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
-                 "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n",
-                 cycle, n, n);
-  array(it, "Float64", "radius", 1, n, [&](Out o, std::size_t i) { fmt::format_to(o, "{}", state.diameter[i] / 2); });
-  array(it, "Float64", "diameter", 1, n, [&](Out o, std::size_t i) { fmt::format_to(o, "{}", state.diameter[i]); });
-  array(it, "Int32", "species", 1, n, [&](Out o, std::size_t i) {
-    fmt::format_to(o, "{}", state.species[i] == Species::large ? 1 : 0);
-  });
-  array(it, "UInt64", "id", 1, n, [&](Out o, std::size_t i) { fmt::format_to(o, "{}", state.id[i]); });
-  array(it, "Float64", "velocity", 3, n, [&](Out o, std::size_t i) { triple(o, to3(state.vel[i])); });
-  array(it, "Float64", "omega", 3, n, [&](Out o, std::size_t i) { triple(o, omega3(state.spin[i])); });
-  fmt::format_to(it, "      </PointData>\n      <Points>\n");
-  array(it, "Float64", "position", 3, n, [&](Out o, std::size_t i) { triple(o, to3(state.pos[i])); });
-  fmt::format_to(it, "      </Points>\n      <Verts>\n");
-  array(it, "Int64", "connectivity", 1, n, [&](Out o, std::size_t i) { fmt::format_to(o, "{}", i); });
-  array(it, "Int64", "offsets", 1, n, [&](Out o, std::size_t i) { fmt::format_to(o, "{}", i + 1); });
-  fmt::format_to(it, "      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n");
-  return out;
+  const bool single = format == VtkFormat::binary;
+  std::vector<double> radius(n), diameter(n);
+  std::vector<std::int32_t> species(n);
+  std::vector<std::uint64_t> id(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    radius[i] = state.diameter[i] / 2;
+    diameter[i] = state.diameter[i];
+    species[i] = state.species[i] == Species::large ? 1 : 0;
+    id[i] = state.id[i];
+  }
+  VtkPolyData p;
+  p.field("TimeValue", clock.cycle);
+  p.field("time", clock.time);
+  p.field("base_offset", clock.base_offset);
+  p.points(triples(state.pos, [](const Vec<D>& r) { return to3(r); }), single);
+  p.active("radius", "velocity");
+  p.point_data("radius", 1, std::move(radius), single);
+  p.point_data("diameter", 1, std::move(diameter), single);
+  p.point_data("species", 1, std::move(species));
+  p.point_data("id", 1, std::move(id));
+  p.point_data("velocity", 3, triples(state.vel, [](const Vec<D>& v) { return to3(v); }), single);
+  p.point_data("omega", 3, triples(state.spin, [](const auto& w) { return omega3(w); }), single);
+  p.vertex_per_point();
+  return p.format(format);
 }
 
-template std::string format_vtp<2>(const State<2>&, double);
-template std::string format_vtp<3>(const State<3>&, double);
+template std::string format_vtp<2>(const State<2>&, const SnapshotClock&, VtkFormat);
+template std::string format_vtp<3>(const State<3>&, const SnapshotClock&, VtkFormat);
 
 }  // namespace granseg

@@ -195,7 +195,8 @@ const Column* find_column(const std::vector<Column>& cols, std::string_view name
 
 template <int D>
 std::string format_xyz(const State<D>& state, double cycle, double time, double box_width,
-                       double box_depth, double box_height, bool periodic_x, bool periodic_y) {
+                       double box_depth, double box_height, bool periodic_x, bool periodic_y,
+                       std::string_view extra_keys) {
   std::string out;
   out.reserve(256 + state.size() * 200);
   auto it = std::back_inserter(out);
@@ -206,8 +207,8 @@ std::string format_xyz(const State<D>& state, double cycle, double time, double 
   fmt::format_to(it,
                  "Lattice=\"{} 0 0 0 {} 0 0 0 {}\" "
                  "Properties=species:S:1:pos:R:3:id:I:1:radius:R:1:velo:R:3:omega:R:3 "
-                 "cycle={} time={} dimension={} pbc=\"{} {} F\"\n",
-                 box_width, depth, box_height, cycle, time, D, px, py);
+                 "cycle={} time={} dimension={} pbc=\"{} {} F\"{}{}\n",
+                 box_width, depth, box_height, cycle, time, D, px, py, extra_keys.empty() ? "" : " ", extra_keys);
   for (std::size_t i = 0; i < state.size(); ++i) {
     const V3 r = to3(state.pos[i]);
     const V3 v = to3(state.vel[i]);
@@ -335,8 +336,10 @@ State<D> read_xyz(const std::filesystem::path& file, double density) {
   return state;
 }
 
-template std::string format_xyz<2>(const State<2>&, double, double, double, double, double, bool, bool);
-template std::string format_xyz<3>(const State<3>&, double, double, double, double, double, bool, bool);
+template std::string format_xyz<2>(const State<2>&, double, double, double, double, double, bool, bool,
+                                   std::string_view);
+template std::string format_xyz<3>(const State<3>&, double, double, double, double, double, bool, bool,
+                                   std::string_view);
 template State<2> read_xyz<2>(const std::filesystem::path&, double);
 template State<3> read_xyz<3>(const std::filesystem::path&, double);
 

@@ -16,6 +16,7 @@ enum class Geometry { box, cylinder };
 enum class Sides { walls, periodic };
 enum class Grooves { linear, circular };
 enum class OutletWall { left, right, floor };
+enum class VtpFormat { binary, ascii };
 
 struct SystemConfig {
   int dimension = 2;
@@ -93,6 +94,7 @@ struct OutputConfig {
   double trajectory_fraction = 0.02;
   double trajectory_every = 100.0;
   double checkpoint_every = 500.0;
+  VtpFormat vtp_format = VtpFormat::binary;  // of the .vtp files: compressed binary, or text
   bool operator==(const OutputConfig&) const = default;
 };
 

@@ -250,6 +250,8 @@ void run_and_output_fields(std::vector<ConfigField>& f) {
                    "cycles between rows of trajectories.csv"));
   f.push_back(real("output.checkpoint_every", GS_REF(output.checkpoint_every), kPositive,
                    "cycles between checkpoints (checkpoint/state.bin)"));
+  f.push_back(choice("output.vtp_format", GS_REF(output.vtp_format), kVtpFormatNames,
+                     "the .vtp files (snapshots and geometry): compressed binary (Float32) or text (Float64)"));
 
   f.push_back(text("initial.file", GS_REF(initial.file),
                    "extended XYZ file of the initial grains (as granseg writes them); empty: generated. "
@@ -326,6 +328,7 @@ const Names<Sides> kSidesNames{{"walls", Sides::walls}, {"periodic", Sides::peri
 const Names<Grooves> kGroovesNames{{"linear", Grooves::linear}, {"circular", Grooves::circular}};
 const Names<OutletWall> kWallNames{
     {"left", OutletWall::left}, {"right", OutletWall::right}, {"floor", OutletWall::floor}};
+const Names<VtpFormat> kVtpFormatNames{{"binary", VtpFormat::binary}, {"ascii", VtpFormat::ascii}};
 
 const std::vector<ConfigField>& config_fields() {
   static const std::vector<ConfigField> all = make_fields();

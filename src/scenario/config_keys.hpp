@@ -60,6 +60,7 @@ extern const Names<Geometry> kGeometryNames;
 extern const Names<Sides> kSidesNames;
 extern const Names<Grooves> kGroovesNames;
 extern const Names<OutletWall> kWallNames;
+extern const Names<VtpFormat> kVtpFormatNames;
 
 template <class E>
 std::string list_names(const Names<E>& names) {
