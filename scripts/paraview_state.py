@@ -3,12 +3,12 @@ true radius coloured by species, the base (geometry/base.vtp, moved by each snap
 base_offset) and the walls (geometry/walls.vtp), with the camera set for the run's
 dimension (2D: looking along +y with z up, the plane the grains move in).
 
-    pvbatch scripts/paraview_state.py RUN [--png FILE] [--cycle C] [--size W H]
+    pvbatch scripts/paraview_state.py RUN [--png FILE] [--cycle C] [--size W H] [--cutaway]
     pvpython scripts/paraview_state.py RUN --png FILE          (the same, with a window)
     ParaView GUI: View > Python Shell > Run Script, after setting sys.argv, or
     paraview --script=scripts/paraview_state.py (RUN from $GRANSEG_RUN)
 
-Without --png the pipeline is left in the session (the GUI shows it and plays the run);
+Without --png the pipeline stays in ParaView (the GUI shows it and plays the run);
 with --png the frame at cycle C (default: the last) is saved as a PNG.
 """
 import argparse
@@ -50,6 +50,9 @@ def arguments(argv):
     p.add_argument("--png", help="save the frame as this PNG")
     p.add_argument("--cycle", type=float, help="the cycle to show (default: the last snapshot)")
     p.add_argument("--size", type=int, nargs=2, default=[1600, 900], metavar=("W", "H"))
+    p.add_argument("--cutaway", action="store_true",
+                   help="3D: leave out the half y < 0 (nearer the camera) of the grains, base and walls, "
+                        "to show the base's profile in section under the grains")
     a = p.parse_args(argv)
     if not a.run:
         p.error("name the run's folder (or set GRANSEG_RUN)")
@@ -78,12 +81,23 @@ def species_colours(display):
     display.SetScalarBarVisibility(pv.GetActiveView(), False)
 
 
-def build(run, view):
+def cut(source, cutaway, name):
+    """The source, or with cutaway only its part at y >= 0."""
+    if not cutaway:
+        return source
+    clip = pv.Clip(registrationName=name, Input=source, ClipType="Plane")
+    clip.ClipType.Origin = [0, 0, 0]
+    clip.ClipType.Normal = [0, 1, 0]
+    clip.Invert = 0  # keep the side the normal points to
+    return clip
+
+
+def build(run, view, cutaway):
     pvd = os.path.join(run, "snapshots", "snapshots.pvd")
     if not os.path.exists(pvd):
         raise SystemExit(f"{pvd}: no collection (granseg writes it with the snapshots)")
     grains = pv.PVDReader(registrationName="grains", FileName=pvd)
-    spheres = pv.Glyph(registrationName="spheres", Input=grains, GlyphType="Sphere")
+    spheres = pv.Glyph(registrationName="spheres", Input=cut(grains, cutaway, "grains, cut"), GlyphType="Sphere")
     spheres.GlyphMode = "All Points"
     spheres.ScaleArray = ["POINTS", "diameter"]  # the glyph is a sphere of diameter 1
     spheres.ScaleFactor = 1.0
@@ -98,13 +112,13 @@ def build(run, view):
         base = pv.XMLPolyDataReader(registrationName="base at rest", FileName=[base_file])
         moved = pv.ProgrammableFilter(registrationName="base", Input=[base, grains])
         moved.Script = MOVE_BASE
-        shown = pv.Show(moved, view)
+        shown = pv.Show(cut(moved, cutaway, "base, cut"), view)
         shown.ColorArrayName = ["POINTS", ""]
         shown.AmbientColor = shown.DiffuseColor = BASE
     walls_file = os.path.join(geometry, "walls.vtp")
     if os.path.exists(walls_file):
         walls = pv.XMLPolyDataReader(registrationName="walls", FileName=[walls_file])
-        shown = pv.Show(walls, view)
+        shown = pv.Show(cut(walls, cutaway, "walls, cut"), view)
         shown.ColorArrayName = ["POINTS", ""]
         shown.AmbientColor = shown.DiffuseColor = [0.6, 0.6, 0.65]
         shown.Opacity = 0.15
@@ -143,7 +157,7 @@ def main(argv):
         view.UseColorPaletteForBackground = 0
     except AttributeError:
         pass
-    grains, spheres = build(run, view)
+    grains, spheres = build(run, view, a.cutaway and dim == 3)
     scene = pv.GetAnimationScene()
     scene.UpdateAnimationUsingDataTimeSteps()
     times = list(grains.TimestepValues) if grains.TimestepValues else [0.0]

@@ -45,7 +45,7 @@ SnapshotWriter<D>::SnapshotWriter(const Config& cfg, const RunPlan& plan, const 
     : dir_(run_dir / "snapshots"),
       geometry_dir_(run_dir / "geometry"),
       width_(cfg.system.width),
-      depth_(cfg.system.depth),
+      depth_(plan.cylinder ? cfg.system.width : cfg.system.depth),  // the box around the container
       height_(cfg.system.height),
       periodic_x_(plan.periodic_sides),
       periodic_y_(D == 3 && !plan.cylinder),

@@ -114,6 +114,15 @@ def test_cylinder_run_and_its_geometry(tmp_path):
     assert walls.GetNumberOfPolys() > 30
     radii = np.hypot(*vtk_to_numpy(walls.GetPoints().GetData())[:, :2].T)
     assert np.allclose(radii, 4)
+    # The XYZ cell (Lattice from Origin) holds the cylinder, its grains and its base grains.
+    ase_io = pytest.importorskip("ase.io", reason="ASE is absent (Debian: python3-ase)")
+    for path in [tmp_path / "c" / "snapshots" / "00000002.xyz", tmp_path / "c" / "geometry" / "base_grains.xyz"]:
+        atoms = ase_io.read(path, format="extxyz")
+        origin = np.array(atoms.info["Origin"], dtype=float)
+        assert np.array_equal(origin, [-4, -4, 0]) and np.allclose(atoms.cell.lengths()[:2], [8, 8])
+        inside = (atoms.positions >= origin) & (atoms.positions <= origin + atoms.cell.lengths())
+        assert inside.all(), path
+    assert set(ase_io.read(path, format="extxyz").get_chemical_symbols()) == {"Ba"}
 
 
 def test_resumed_run_lists_every_snapshot_once(tmp_path):
