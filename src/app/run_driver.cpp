@@ -117,7 +117,7 @@ class Driver {
 
   // Temporaries of atomic writes that a killed run left behind (".NAME.tmp-PID-N").
   void remove_stale_temporaries() {
-    for (const fs::path& d : {dir_, dir_ / "snapshots", dir_ / "checkpoint"}) {
+    for (const fs::path& d : {dir_, dir_ / "snapshots", dir_ / "geometry", dir_ / "checkpoint"}) {
       std::error_code ec;
       for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
