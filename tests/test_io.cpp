@@ -26,6 +26,7 @@
 #include "io/csv_writer.hpp"
 #include "core/errors.hpp"
 #include "io/run_json.hpp"
+#include "io/scene_geometry.hpp"
 #include "io/vtp.hpp"
 #include "io/xyz.hpp"
 #include "support/test_support.hpp"
@@ -527,6 +528,47 @@ print("ok")
   // 2D points sit in the x-z plane.
   const auto text = format_vtp(s2, SnapshotClock{}, VtkFormat::ascii);
   EXPECT_TRUE(contains(text, fmt::format("{} 0 {}", s2.pos[0][0], s2.pos[0][1])));
+}
+
+// Binary snapshots: the arrays appended and zlib-compressed as VTK's readers expect (the
+// VTK tests read them back), at most a quarter of the text's bytes.
+TEST(Vtp, BinaryIsCompressedAppendedAndAQuarterOfTheText) {
+  const auto s = random_state<3>(3000, 11, 1.0);
+  const SnapshotClock clock{7, 17.5, 0.25};
+  const std::string bin = format_vtp(s, clock, VtkFormat::binary);
+  const std::string text = format_vtp(s, clock, VtkFormat::ascii);
+  EXPECT_TRUE(contains(bin, "compressor=\"vtkZLibDataCompressor\"")) << bin.substr(0, 400);
+  EXPECT_TRUE(contains(bin, "header_type=\"UInt64\""));
+  EXPECT_TRUE(contains(bin, "<AppendedData encoding=\"raw\">"));
+  EXPECT_FALSE(contains(bin, "format=\"ascii\">\n"));  // only the field data is text
+  EXPECT_TRUE(contains(bin, "Name=\"base_offset\" NumberOfTuples=\"1\" format=\"ascii\">0.25<"));
+  EXPECT_LE(4 * bin.size(), text.size()) << bin.size() << " vs " << text.size();
+}
+
+// The geometry: a 2D sawtooth between walls with an opening in the right wall.
+TEST(SceneGeometry, BaseSurfaceAndWallsFollowTheProfileAndTheOpenings) {
+  EngineParams<2> p;
+  p.base = make_sawtooth(SawtoothSpec{.span = 12.0, .teeth = 2, .height = 2.0, .spacing = 0.5});
+  p.max_diameter = 1.2;
+  auto& box = p.container;
+  box.lo[0] = 0;
+  box.hi[0] = 12;
+  box.kind[0] = Boundary::walls;
+  box.lo[1] = -1.5;
+  box.hi[1] = 20;
+  box.openings.push_back({1, 3.0, 5.0});
+  const std::size_t m = p.base.size();
+  const std::string base = base_surface<2>(p).format(VtkFormat::ascii);
+  // The top extruded along y (m - 1 quads) and the faces at both ends of y (2 (m - 1)).
+  EXPECT_TRUE(contains(base, fmt::format("NumberOfPolys=\"{}\"", 3 * (m - 1)))) << m;
+  const VtkPolyData walls = wall_surfaces<2>(p);
+  EXPECT_EQ(walls.point_count(), 12u);  // the left wall whole, the right one in two parts
+  EXPECT_TRUE(contains(walls.format(VtkFormat::ascii), "NumberOfPolys=\"3\""));
+  const std::string grains = format_base_grains_xyz<2>(p, "Lattice=\"12 0 0 0 1 0 0 0 20\"");
+  EXPECT_EQ(grains.substr(0, grains.find('\n')), std::to_string(m));
+  // A periodic box has no walls.
+  box.kind[0] = Boundary::periodic;
+  EXPECT_EQ(wall_surfaces<2>(p).point_count(), 0u);
 }
 
 // ---------------------------------------------------------------- run.json
