@@ -28,8 +28,8 @@ BASE = [0.45, 0.45, 0.45]
 MOVE_BASE = """
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-base = self.GetInputDataObject(0, 0)
-grains = self.GetInputDataObject(0, 1)
+grains = self.GetInputDataObject(0, 0)
+base = self.GetInputDataObject(0, 1)
 if grains.IsA("vtkMultiBlockDataSet"):
     grains = grains.GetBlock(0)
 offset = grains.GetFieldData().GetArray("base_offset")
@@ -110,7 +110,9 @@ def build(run, view, cutaway):
     base_file = os.path.join(geometry, "base.vtp")
     if os.path.exists(base_file):
         base = pv.XMLPolyDataReader(registrationName="base at rest", FileName=[base_file])
-        moved = pv.ProgrammableFilter(registrationName="base", Input=[base, grains])
+        # The grains first: the filter takes its times from its first input, and so runs
+        # again at each time the view asks for.
+        moved = pv.ProgrammableFilter(registrationName="base", Input=[grains, base])
         moved.Script = MOVE_BASE
         shown = pv.Show(cut(moved, cutaway, "base, cut"), view)
         shown.ColorArrayName = ["POINTS", ""]
@@ -167,9 +169,11 @@ def main(argv):
     spheres.UpdatePipeline(t)
     bounds = list(spheres.GetDataInformation().GetBounds())
     base = pv.FindSource("base")
+    base_z = None
     if base is not None:
         base.UpdatePipeline(t)
         b = base.GetDataInformation().GetBounds()
+        base_z = [b[4], b[5]]
         bounds = [builtins.min(bounds[k], b[k]) if k % 2 == 0 else builtins.max(bounds[k], b[k]) for k in range(6)]
     pv.Render(view)  # the first render resets the camera to everything shown: frame it after
     frame_camera(view, bounds, dim, a.size)
@@ -177,7 +181,7 @@ def main(argv):
     if a.png:
         pv.SaveScreenshot(a.png, view, ImageResolution=a.size)
         print(json.dumps({"png": a.png, "cycle": t, "cycles": times, "dimension": dim,
-                          "grains": grains.GetDataInformation().GetNumberOfPoints()}))
+                          "grains": grains.GetDataInformation().GetNumberOfPoints(), "base_z": base_z}))
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from test_vtk_files import BINARY, TINY_2D, TINY_CYLINDER, run
+from test_vtk_files import TINY_2D, TINY_CYLINDER, read_vtp, run
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCRIPT = os.path.join(HERE, "..", "..", "scripts", "paraview_state.py")
@@ -21,10 +21,11 @@ image = pytest.importorskip("matplotlib.image", reason="matplotlib reads the PNG
 
 
 def render(run_dir, png):
-    # A 24-bit screen (xvfb-run's default has 8 bits, too few for GLX), from a random display
-    # number up, and again if the X server was not ready for pvbatch's window.
+    # A 24-bit screen (xvfb-run's default has 8 bits, too few for GLX) that does not reset
+    # when a client leaves (pvbatch's window then finds it), from a random display number up;
+    # again if the X server still refused pvbatch's window.
     for attempt in range(3):
-        out = subprocess.run(["xvfb-run", "-a", "-n", str(random.randint(100, 30000)), "-s", "-screen 0 1280x1024x24",
+        out = subprocess.run(["xvfb-run", "-a", "-n", str(random.randint(100, 30000)), "-s", "-screen 0 1280x1024x24 -noreset",
                               "pvbatch", SCRIPT, str(run_dir), "--png", str(png), "--size", "800", "500"],
                              capture_output=True, text=True, timeout=240)
         if out.returncode == 0 or "bad X server connection" not in out.stderr or attempt == 2:
@@ -49,14 +50,19 @@ def spread(mask):
 
 @pytest.mark.parametrize("kind", ["2d", "cylinder"])
 def test_state_renders_grains_and_base(tmp_path, kind):
-    sets = TINY_2D if kind == "2d" else TINY_CYLINDER
+    # 2D: the run ends half way through a cycle, where the base stands 2A = 2 above its rest.
+    sets = {**TINY_2D, "run.cycles": 2.5} if kind == "2d" else TINY_CYLINDER
     run(tmp_path / "r", {**sets, "grains.large.fraction": 0.5})
     png = tmp_path / f"{kind}.png"
     info = render(tmp_path / "r", png)
-    assert info["cycles"] == [float(c) for c in range(sets["run.cycles"] + 1)]
-    assert info["cycle"] == sets["run.cycles"] and info["dimension"] == (2 if kind == "2d" else 3)
-    n = int(open(tmp_path / "r" / "snapshots" / f"{sets['run.cycles']:08}.xyz").readline())
+    last = sets["run.cycles"]
+    assert info["cycles"] == [float(c) for c in range(int(last) + 1)] + ([last] if last % 1 else [])
+    assert info["cycle"] == last and info["dimension"] == (2 if kind == "2d" else 3)
+    n = int(open(tmp_path / "r" / "snapshots" / f"{round(last):08}.xyz").readline())
     assert info["grains"] == n
+    rest = read_vtp(tmp_path / "r" / "geometry" / "base.vtp").GetBounds()
+    lift = 2.0 if last % 1 else 0.0
+    assert info["base_z"] == pytest.approx([rest[4] + lift, rest[5] + lift], abs=1e-5)
     small, large, grey = coloured(png)
     total = small.size
     assert small.sum() > 0.01 * total and large.sum() > 0.01 * total, (small.sum(), large.sum())
