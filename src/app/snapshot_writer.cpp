@@ -59,6 +59,7 @@ SnapshotWriter<D>::SnapshotWriter(const Config& cfg, const RunPlan& plan, const 
       if (cycle && *cycle <= *resumed_at) collection_.push_back({*cycle, it->path().filename().string()});
     }
     std::sort(collection_.begin(), collection_.end(), [](const auto& a, const auto& b) { return a.time < b.time; });
+    write_file_atomic(dir_ / "snapshots.pvd", format_pvd(collection_));
   }
   write_geometry(params);
 }

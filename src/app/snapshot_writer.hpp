@@ -22,7 +22,8 @@ template <int D>
 class SnapshotWriter {
  public:
   // resumed_at: on a resume, the checkpoint's cycle: the collection starts with the
-  // .vtp files already there up to that cycle (this run's, written before it).
+  // .vtp files already there up to that cycle (this run's, written before it), and is
+  // written so at once.
   SnapshotWriter(const Config& cfg, const RunPlan& plan, const EngineParams<D>& params,
                  std::filesystem::path run_dir, std::optional<double> resumed_at);
   void write(const State<D>& s, double cycle);

@@ -136,3 +136,8 @@ def test_resumed_run_lists_every_snapshot_once(tmp_path):
     (d / "checkpoint" / "state.bin").write_bytes(early)
     subprocess.run([BINARY, "resume", str(d), "--cycles", "2", "--quiet", "--threads", "1"], check=True)
     check_run(d, range(6), exact=False)
+    # Half a cycle on from cycle 3: the collection is its checkpoint's (snapshots 4 and 5 of
+    # the earlier resumes left out) and its last snapshot, at 3.5.
+    (d / "checkpoint" / "state.bin").write_bytes(early)
+    subprocess.run([BINARY, "resume", str(d), "--cycles", "0.5", "--quiet", "--threads", "1"], check=True)
+    assert collection(d)[-2:] == [(3.0, "00000003.vtp"), (3.5, "00000004.vtp")] and len(collection(d)) == 5
