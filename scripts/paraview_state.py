@@ -127,7 +127,7 @@ def build(run, view, cutaway):
     return grains, spheres
 
 
-def frame_camera(view, bounds, dim, size):
+def frame_camera(view, bounds, dim, size, cutaway=False):
     x0, x1, y0, y1, z0, z1 = bounds
     centre = [(x0 + x1) / 2, (y0 + y1) / 2, (z0 + z1) / 2]
     if dim == 2:
@@ -141,10 +141,13 @@ def frame_camera(view, bounds, dim, size):
     else:
         span = builtins.max(x1 - x0, y1 - y0, z1 - z0)
         view.CameraFocalPoint = centre
-        view.CameraPosition = [centre[0] + 0.9 * span, centre[1] - 1.5 * span, centre[2] + 1.1 * span]
+        # A cutaway is seen lower and more from the front, toward its cut face.
+        slant = [0.3, -1.8, 0.7] if cutaway else [0.9, -1.5, 1.1]
+        view.CameraPosition = [centre[k] + slant[k] * span for k in range(3)]
         view.CameraViewUp = [0, 0, 1]
         view.CameraParallelProjection = 0
         view.ResetCamera(x0, x1, y0, y1, z0, z1)
+        pv.GetActiveCamera().Dolly(1.4)  # ResetCamera leaves a wide margin
 
 
 def main(argv):
@@ -176,7 +179,7 @@ def main(argv):
         base_z = [b[4], b[5]]
         bounds = [builtins.min(bounds[k], b[k]) if k % 2 == 0 else builtins.max(bounds[k], b[k]) for k in range(6)]
     pv.Render(view)  # the first render resets the camera to everything shown: frame it after
-    frame_camera(view, bounds, dim, a.size)
+    frame_camera(view, bounds, dim, a.size, a.cutaway)
     pv.Render(view)
     if a.png:
         pv.SaveScreenshot(a.png, view, ImageResolution=a.size)
