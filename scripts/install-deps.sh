@@ -9,6 +9,7 @@ packages=(
   python3 python3-dev pybind11-dev python3-matplotlib python3-numpy python3-pandas python3-pytest python3-ase
   povray libopenmpi-dev openmpi-bin ffmpeg
   libcpp-httplib-dev chromium curl
+  zlib1g-dev python3-vtk9 paraview python3-paraview xvfb xauth
 )
 missing=()
 for p in "${packages[@]}"; do

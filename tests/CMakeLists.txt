@@ -42,3 +42,17 @@ if(NOT GRANSEG_SANITIZE)
   add_test(NAME View.Browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view/run_view_tests.sh $<TARGET_FILE:granseg>)
   set_tests_properties(View.Browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 ENVIRONMENT OMP_WAIT_POLICY=passive)
 endif()
+# The VTK files read by VTK itself (python3-vtk9), and scripts/paraview_state.py rendering
+# runs under pvbatch (paraview, python3-paraview, xvfb); each skips when its tool is absent.
+# The rendering runs in the release suite only: it checks ParaView's picture, not granseg's
+# code, which the file test already runs under the sanitizers.
+set(granseg_vtk_tests vtk_files)
+if(NOT GRANSEG_SANITIZE)
+  list(APPEND granseg_vtk_tests paraview_state)
+endif()
+foreach(name IN LISTS granseg_vtk_tests)
+  add_test(NAME Vtk.${name} COMMAND /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/vtk/test_${name}.py)
+  set_tests_properties(Vtk.${name} PROPERTIES ENVIRONMENT "GRANSEG_BINARY=$<TARGET_FILE:granseg>;OMP_WAIT_POLICY=passive"
+                       SKIP_REGULAR_EXPRESSION "[0-9]+ skipped in")
+endforeach()

@@ -109,13 +109,15 @@ class Driver {
     if (!separator_) separator_ = std::make_unique<SeparatorRun<D>>(cfg_, plan_, *engine_);
     for (const auto& o : observers_)
       writers_.emplace_back(dir_ / (std::string(o->name()) + ".csv"), o->columns(), resume);
-    snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, dir_);
+    std::optional<double> resumed_at;
+    if (resume) resumed_at = plan_.cycle_of(engine_->state().step);
+    snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, engine_->params(), dir_, resumed_at);
     set_status("running", "");
   }
 
   // Temporaries of atomic writes that a killed run left behind (".NAME.tmp-PID-N").
   void remove_stale_temporaries() {
-    for (const fs::path& d : {dir_, dir_ / "snapshots", dir_ / "checkpoint"}) {
+    for (const fs::path& d : {dir_, dir_ / "snapshots", dir_ / "geometry", dir_ / "checkpoint"}) {
       std::error_code ec;
       for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
