@@ -270,6 +270,19 @@ class TinySweep : public ::testing::Test {
     return n;
   }
 
+  // How many processes have this sweep's output folder in their command line (its runs).
+  int processes_writing_here() const {
+    int n = 0;
+    const std::string mine = out().string();
+    for (const auto& e : fs::directory_iterator("/proc")) {
+      const std::string name = e.path().filename().string();
+      if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::string cmdline = slurp(e.path() / "cmdline");
+      if (cmdline.find(mine) != std::string::npos) ++n;
+    }
+    return n;
+  }
+
   TempDir dir_;
 };
 
@@ -408,6 +421,10 @@ TEST_F(TinySweep, RunsOfAKilledSweepStopAtTheirCheckpointsInsteadOfRunningOn) {
   wait_status(pid);
   ASSERT_TRUE(wait_until([&] { return runs_with("running") == 0; }, std::chrono::seconds(30)))
       << "the runs of the killed sweep did not stop";
+  // A run the kernel told while it was still starting writes its run.json only as it
+  // stops: the runs are gone once no process writes here.
+  ASSERT_TRUE(wait_until([&] { return processes_writing_here() == 0; }, std::chrono::seconds(30)))
+      << "the runs of the killed sweep are still going";
   EXPECT_GE(runs_with("stopped"), 1);
   run_sweep(sweep_file(), out(), 2);
   EXPECT_EQ(slurp(out() / "summary.csv"), ref);
