@@ -2,6 +2,8 @@
 # Installs what granseg needs from Debian's archive (Debian 12), as root.
 # Skips apt entirely when everything is already there.
 set -euo pipefail
+# python3-paraview brings VTK's Python modules (vtkmodules) with ParaView's VTK; Debian's
+# python3-vtk9 conflicts with it, so the VTK tests read through ParaView's.
 packages=(
   cmake ninja-build g++ pkg-config git dpkg-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev librandom123-dev libcairo2-dev nlohmann-json3-dev
@@ -9,7 +11,7 @@ packages=(
   python3 python3-dev pybind11-dev python3-matplotlib python3-numpy python3-pandas python3-pytest python3-ase
   povray libopenmpi-dev openmpi-bin ffmpeg
   libcpp-httplib-dev chromium curl
-  zlib1g-dev python3-vtk9 paraview python3-paraview xvfb xauth
+  zlib1g-dev paraview python3-paraview xvfb xauth
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -42,7 +42,7 @@ if(NOT GRANSEG_SANITIZE)
   add_test(NAME View.Browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view/run_view_tests.sh $<TARGET_FILE:granseg>)
   set_tests_properties(View.Browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 ENVIRONMENT OMP_WAIT_POLICY=passive)
 endif()
-# The VTK files read by VTK itself (python3-vtk9), and scripts/paraview_state.py rendering
+# The VTK files read by VTK itself (vtkmodules, from python3-paraview), and scripts/paraview_state.py rendering
 # runs under pvbatch (paraview, python3-paraview, xvfb); each skips when its tool is absent.
 # The rendering runs in the release suite only: it checks ParaView's picture, not granseg's
 # code, which the file test already runs under the sanitizers.

@@ -1,4 +1,4 @@
-"""granseg's VTK files read by VTK itself (Debian's python3-vtk9): every snapshot .vtp of
+"""granseg's VTK files read by VTK itself (vtkmodules: Debian's python3-paraview or python3-vtk9): every snapshot .vtp of
 a run in both formats, the .pvd collection (also after a resume), the geometry files."""
 import os
 import re
@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-vtk = pytest.importorskip("vtkmodules.all", reason="VTK's Python module is absent (Debian: python3-vtk9)")
+vtk = pytest.importorskip("vtkmodules.all", reason="VTK's Python module is absent (Debian: python3-paraview or python3-vtk9)")
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 
 BINARY = os.environ.get("GRANSEG_BINARY", shutil.which("granseg") or "granseg")
