@@ -24,3 +24,7 @@ endif()
 # `cmake --install` into an empty prefix: the installed granseg runs and plots, Python
 # imports the installed module, and a consumer project links granseg::granseg.
 add_test(NAME Install.RunPlotImportAndLink COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.sh ${CMAKE_BINARY_DIR})
+# One system over MPI ranks (mpirun -np 1..4) gives the bits of one process; skipped
+# without mpirun.
+add_test(NAME Mpi.SlabsGiveTheSameBits COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_same_bits.sh $<TARGET_FILE:granseg>)
+set_tests_properties(Mpi.SlabsGiveTheSameBits PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include "app/build_info.hpp"
 #include "app/observer_list.hpp"
 #include "app/run_setup.hpp"
 #include "app/separator_run.hpp"
+#include "app/slab_split.hpp"
 #include "app/snapshot_writer.hpp"
 #include "app/stop_signal.hpp"
 #include "core/errors.hpp"
@@ -67,9 +69,9 @@ class Driver {
     config_text_ = to_toml(cfg_);
     write_file_atomic(dir_ / "config.toml", config_text_);
     info_.start_time = iso_time_now();
-    engine_ = std::make_unique<Engine<D>>(std::move(setup.params), std::move(setup.initial));
+    make_engine(std::move(setup.params), std::move(setup.initial), false);
     start_parts(false);
-    run_loop(engine_->state().step == 0);
+    run_loop(state().step == 0);
   }
 
   void start_resumed(Checkpoint<D> ck, const std::string& source) {
@@ -90,23 +92,40 @@ class Driver {
     write_file_atomic(dir_ / "config.toml", config_text_);
     info_.start_time = ck.start_time;
     for (const auto& [name, bytes] : ck.csv_bytes) CsvWriter::truncate(dir_ / name, bytes);
-    engine_ = std::make_unique<Engine<D>>(make_engine_params<D>(cfg_, plan_), std::move(ck.state), true);
+    make_engine(make_engine_params<D>(cfg_, plan_), std::move(ck.state), true);
     for (const auto& o : observers_) {
       const std::string* block = ck.block(o->name());
       if (!block) throw InputError(fmt::format("checkpoint {}: has no block '{}'", source, o->name()));
       o->restore(*block);
     }
-    separator_ = std::make_unique<SeparatorRun<D>>(cfg_, plan_, *engine_);
+    separator_ = std::make_unique<SeparatorRun<D>>(cfg_, plan_, engine());
     if (separator_->active()) separator_->restore(ck.blocks, source);
     start_parts(true);
     run_loop(false);
   }
 
  private:
+  // One process's engine, or this rank's share of the system under mpirun -np N > 1
+  // (app/slab_split.hpp; the driver runs on rank 0 only).
+  void make_engine(EngineParams<D> params, State<D> state, bool forces_valid) {
+    if (sweep_detail::launched_ranks() > 1) split_ = std::make_unique<SlabSplit<D>>(std::move(params), state, forces_valid);
+    else engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(state), forces_valid);
+  }
+  bool has_engine() const { return engine_ || split_; }
+  Engine<D>& engine() { return split_ ? split_->local() : *engine_; }
+  const Engine<D>& engine() const { return split_ ? split_->local() : *engine_; }
+  // The whole state (gathered from the ranks after each stretch).
+  const State<D>& state() const { return split_ ? split_->whole() : engine_->state(); }
+  double max_overlap() const { return split_ ? split_->max_overlap() : engine_->last_max_overlap(); }
+  void advance(std::int64_t steps) {
+    if (split_) split_->advance(steps);
+    else engine_->advance(steps);
+  }
+
   // The observers, their CSV files, the snapshots and the separator, then status running.
   void start_parts(bool resume) {
     if (observers_.empty()) observers_ = make_observers<D>(cfg_, plan_);
-    if (!separator_) separator_ = std::make_unique<SeparatorRun<D>>(cfg_, plan_, *engine_);
+    if (!separator_) separator_ = std::make_unique<SeparatorRun<D>>(cfg_, plan_, engine());
     for (const auto& o : observers_)
       writers_.emplace_back(dir_ / (std::string(o->name()) + ".csv"), o->columns(), resume);
     snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, dir_);
@@ -126,12 +145,12 @@ class Driver {
   }
 
   Frame<D> frame(std::int64_t step, std::span<const GrainExit> exits = {}) const {
-    return Frame<D>{engine_->state(), step, plan_.cycle_of(step), engine_->last_max_overlap(), exits,
+    return Frame<D>{state(), step, plan_.cycle_of(step), max_overlap(), exits,
                     separator_->active() ? &separator_->counts() : nullptr};
   }
 
   void run_loop(bool outputs_at_start) {
-    auto& s = engine_->state();
+    const auto& s = state();
     const auto t_start = std::chrono::steady_clock::now();
     auto t_last = t_start;
     const std::int64_t first = s.step;
@@ -142,8 +161,8 @@ class Driver {
         // Whole stretches between outputs in one call: the engine then starts each next
         // step inside the last one's force sweep (same bits as step by step). The
         // separator feeds and counts after every step.
-        engine_->advance(separator_->active() ? 1 : steps_to_next_output(s.step));
-        const std::vector<GrainExit> exits = separator_->step(*engine_);
+        advance(separator_->active() ? 1 : steps_to_next_output(s.step));
+        const std::vector<GrainExit> exits = separator_->step(engine());
         const Frame<D> after = frame(s.step, exits);
         for (const auto& o : observers_) o->on_step(after);
         if (s.step >= 0) outputs(s.step);
@@ -179,6 +198,7 @@ class Driver {
       }
       throw;
     }
+    if (split_) split_->finish();
     // Not a success: a script that chains commands must not go on to plot half a run.
     if (!stopped_by.empty())
       throw StoppedError(fmt::format("{}: {}; checkpointed, `granseg resume {}` carries on", dir_.string(), stopped_by,
@@ -218,7 +238,7 @@ class Driver {
       o.write(f, rows_);
       for (const Row& row : rows_) writers_[k].row_cells(row);
     }
-    if (step % p_snapshot_ == 0 || step == end_step_) snapshots_->write(engine_->state(), plan_.cycle_of(step));
+    if (step % p_snapshot_ == 0 || step == end_step_) snapshots_->write(state(), plan_.cycle_of(step));
     if (step > 0 && step % p_ckpt_ == 0) checkpoint();
   }
 
@@ -226,7 +246,7 @@ class Driver {
     for (auto& w : writers_) w.sync();
     Checkpoint<D> ck;
     ck.config_toml = config_text_;
-    ck.state = engine_->state();
+    ck.state = state();
     for (std::size_t k = 0; k < observers_.size(); ++k) {
       ck.csv_bytes.emplace_back(std::string(observers_[k]->name()) + ".csv", writers_[k].bytes());
       ck.blocks.emplace_back(std::string(observers_[k]->name()), observers_[k]->save());
@@ -244,14 +264,15 @@ class Driver {
     info_.status = status;
     info_.seed = cfg_.run.seed;
     info_.threads = omp_get_max_threads();
-    info_.cycles_done = engine_ ? std::max(0.0, plan_.cycle_of(engine_->state().step)) : 0.0;
+    info_.cycles_done = has_engine() ? std::max(0.0, plan_.cycle_of(state().step)) : 0.0;
     info_.cycles_planned = cfg_.run.cycles;
     info_.end_time = status == "running" ? "" : iso_time_now();
     info_.message = message;
-    info_.extra = {{"grains", static_cast<double>(engine_ ? engine_->state().size() : plan_.grains)},
+    info_.extra = {{"grains", static_cast<double>(has_engine() ? state().size() : plan_.grains)},
                    {"gamma", plan_.gamma},
                    {"steps_per_cycle", plan_.steps_per_cycle}};
-    if (engine_ && engine_->timings().steps > 0) add_engine_rates();
+    if (has_engine() && engine().timings().steps > 0) add_engine_rates();
+    if (split_) add_split();
     if (status == "finished" && separator_ && separator_->active()) {
       for (auto& w : writers_) w.sync();
       for (auto& e : separator_->summary(dir_)) info_.extra.push_back(std::move(e));
@@ -262,10 +283,10 @@ class Driver {
   // How fast this invocation's engine went (since the run or its resume started): the
   // numbers `granseg bench` reports, for the real run.
   void add_engine_rates() {
-    const StepTimings& t = engine_->timings();
+    const StepTimings& t = engine().timings();
     const double steps = static_cast<double>(t.steps);
     const double secs = t.forces + t.neighbours + t.integrate;
-    const double grains = static_cast<double>(std::max<std::size_t>(1, engine_->state().size()));
+    const double grains = static_cast<double>(std::max<std::size_t>(1, engine().state().size()));
     info_.extra.emplace_back("engine_steps", steps);
     info_.extra.emplace_back("engine_ns_per_grain_step", 1e9 * secs / (steps * grains));
     info_.extra.emplace_back("engine_share_forces", t.forces / secs);
@@ -276,9 +297,25 @@ class Driver {
                              steps / static_cast<double>(std::max<std::int64_t>(1, t.base_rebuilds)));
   }
 
+  // The decomposition: ranks, cell columns along x and their width, each slab's first
+  // column, and rank 0's communication per step.
+  void add_split() {
+    info_.extra.emplace_back("mpi_ranks", split_->ranks());
+    info_.extra.emplace_back("mpi_x_columns", split_->columns());
+    info_.extra.emplace_back("mpi_column_width", split_->column_width());
+    for (int r = 0; r < split_->ranks(); ++r)
+      info_.extra.emplace_back(fmt::format("mpi_slab_{}_first_column", r), split_->slab_starts()[static_cast<std::size_t>(r)]);
+    const CommTally c = split_->comm();
+    if (c.steps > 0) {
+      info_.extra.emplace_back("mpi_rank0_bytes_per_step", c.bytes / static_cast<double>(c.steps));
+      info_.extra.emplace_back("mpi_rank0_comm_seconds_per_step", c.seconds / static_cast<double>(c.steps));
+      info_.extra.emplace_back("mpi_grain_exchanges", static_cast<double>(c.migrations));
+    }
+  }
+
   void progress(std::int64_t first, double elapsed) {
     if (opt_.quiet || !opt_.progress || !isatty(STDERR_FILENO)) return;
-    const auto& s = engine_->state();
+    const auto& s = state();
     const double done = static_cast<double>(s.step - first);
     const double rate = done / std::max(elapsed, 1e-9);  // steps per second
     const double left = static_cast<double>(end_step_ - s.step) / std::max(rate, 1e-9);
@@ -298,6 +335,7 @@ class Driver {
   RunPlan plan_;
   std::string config_text_;
   std::unique_ptr<Engine<D>> engine_;
+  std::unique_ptr<SlabSplit<D>> split_;
   ObserverList<D> observers_;
   std::vector<CsvWriter> writers_;  // one per observer
   std::vector<Row> rows_;           // an observer's rows, reused
@@ -316,14 +354,54 @@ int set_threads(int requested) {
   return n;
 }
 
+// Under mpirun -np N > 1 (app/slab_split.hpp): the checks every rank makes alike first
+// (bad input ends every rank the same way), then rank 0 drives the run and the other
+// ranks follow it; a failure after that, on any rank, ends the whole job with its exit
+// code (mpirun reports the rank), leaving the last checkpoint as it was.
+template <int D>
+void run_split(const Config& cfg, const EngineParams<D>& params, const std::function<void()>& drive,
+               const std::function<void()>& follow) {
+  const int ranks = sweep_detail::launched_ranks();
+  if (cfg.feed.enabled || !cfg.outlets.empty())
+    throw InputError(fmt::format("mpirun -np {}: the separator (feed, outlets) runs on one process only; run it "
+                                 "without mpirun", ranks));
+  SlabSplit<D>::check(params, ranks);
+  MpiScope mpi;
+  try {
+    if (sweep_detail::launched_rank() == 0) drive();
+    else follow();
+  } catch (const StoppedError&) {
+    throw;  // rank 0, after the others were let go
+  } catch (const std::exception& e) {
+    const int code = dynamic_cast<const InputError*>(&e) ? 2 : dynamic_cast<const InstabilityError*>(&e) ? 3 : 1;
+    fmt::print(stderr, "granseg: rank {} of {}: {}\n", sweep_detail::launched_rank(), ranks, e.what());
+    abort_job(code);
+  }
+}
+
+template <int D>
+void run_fresh(const Config& cfg, const RunOptions& options) {
+  if (sweep_detail::launched_ranks() <= 1) {
+    Driver<D>(cfg, options.out, options).start_fresh();
+    return;
+  }
+  run_split<D>(
+      cfg, make_engine_params<D>(cfg, make_run_plan(cfg)), [&] { Driver<D>(cfg, options.out, options).start_fresh(); },
+      [&] {
+        RunSetup<D> setup = make_run_setup<D>(cfg);
+        SlabSplit<D> split(std::move(setup.params), setup.initial, false);
+        split.follow();
+      });
+}
+
 // The stop-signal guard goes up before the state is built (which takes a while for a
 // large bed), so a signal at any moment after run.json says "running" ends in a
 // checkpoint and "stopped", never in a run.json that says "running" for a dead run.
 void run_simulation(const Config& cfg, const RunOptions& options) {
   StopSignalGuard guard;
   set_threads(options.threads > 0 ? options.threads : cfg.run.threads);
-  if (cfg.system.dimension == 2) Driver<2>(cfg, options.out, options).start_fresh();
-  else Driver<3>(cfg, options.out, options).start_fresh();
+  if (cfg.system.dimension == 2) run_fresh<2>(cfg, options);
+  else run_fresh<3>(cfg, options);
 }
 
 void resume_simulation(const fs::path& dir, std::optional<double> more_cycles, const RunOptions& options) {
@@ -354,9 +432,20 @@ void resume_simulation(const fs::path& dir, std::optional<double> more_cycles, c
       }
     }
     set_threads(options.threads > 0 ? options.threads : cfg.run.threads);
-    Driver<D> driver(cfg, dir, options);
-    if (stop) driver.stop_at(*stop);
-    driver.start_resumed(std::move(ck), file.string());
+    auto drive = [&] {
+      Driver<D> driver(cfg, dir, options);
+      if (stop) driver.stop_at(*stop);
+      driver.start_resumed(std::move(ck), file.string());
+    };
+    if (sweep_detail::launched_ranks() <= 1) {
+      drive();
+      return;
+    }
+    const EngineParams<D> params = make_engine_params<D>(cfg, make_run_plan(cfg));
+    run_split<D>(cfg, params, drive, [&] {
+      SlabSplit<D> split(params, ck.state, true);
+      split.follow();
+    });
   };
   if (checkpoint_dimension(bytes, file.string()) == 2) go(std::integral_constant<int, 2>{});
   else go(std::integral_constant<int, 3>{});

@@ -46,6 +46,7 @@ void Engine<D>::one_step(bool fuse_next) {
   ++state_.step;
   state_.time = static_cast<double>(state_.step) * p_.dt;
   timings_.integrate += seconds_since(t0);
+  if (hook_ && hook_(state_)) neighbours_.invalidate();
 
   t0 = Clock::now();
   neighbours_.refresh(state_, p_, base_offset(), integrator_.fast_lists(), integrator_.fast_count(), timings_);

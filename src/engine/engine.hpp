@@ -7,6 +7,7 @@
 //   reference_forces  the same forces from an O(N^2) loop, the tests' oracle.
 // Results are the same bits on any number of threads and after a restart.
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -50,6 +51,13 @@ class Engine {
   // After grains were added or removed from outside (feed).
   void state_changed() { neighbours_.invalidate(); }
 
+  // Called in every step after the drift and the clock, before the lists: a caller that
+  // shares one system with other processes (app/slab_split.hpp) exchanges grains there.
+  // It returns whether the state's grains or their order changed (the lists are then
+  // rebuilt). With a hook, advance() should be called one step at a time.
+  using StepHook = std::function<bool(State<D>&)>;
+  void set_step_hook(StepHook hook) { hook_ = std::move(hook); }
+
   // Grains that left through the container's openings since the last call, in the order
   // they left.
   std::vector<Exit> take_exits() { return integrator_.take_exits(); }
@@ -74,6 +82,7 @@ class Engine {
   bool drifted_ = false;  // inside advance: the next step's kick and drift are done
   double max_overlap_ = 0;
   StepTimings timings_;
+  StepHook hook_;
 };
 
 extern template class Engine<2>;
