@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "scenario/config.hpp"
+
 namespace granseg {
 
 struct BenchResult {
@@ -23,14 +25,28 @@ struct BenchResult {
   // machine the speed of several threads moves with it.
   std::vector<double> hand_offs_ns;
   double hand_off_ns = 0;
+  // Under mpirun -np N > 1 (one system in slabs, app/slab_split.hpp), per timed step:
+  // the slowest rank's engine time and communication time (ghosts, grain exchanges, the
+  // displacement reduction), the bytes all ranks sent, and the steps per grain exchange.
+  int ranks = 1;
+  double compute_seconds_per_step = 0, comm_seconds_per_step = 0, comm_bytes_per_step = 0;
+  double steps_per_exchange = 0;
 };
 
 // The --set overrides that make a named system (saw2d: the paper's Fig. 2 system;
 // cyl3d: the 3D grooved cylinder of diameter 60). InputError for an unknown name.
 std::vector<std::string> bench_system_sets(const std::string& system);
 
+// The config of a named system with the overrides, settling for half the warm-up.
+Config bench_config(const std::string& system, const std::vector<std::string>& sets, std::int64_t warmup_steps);
+
 BenchResult run_bench(const std::string& system, const std::vector<std::string>& sets, int threads,
                       std::int64_t steps, std::int64_t warmup_steps);
+
+// The same under mpirun -np N > 1: one system over the N ranks (collective; rank 0's
+// result holds the totals).
+BenchResult run_bench_split(const std::string& system, const std::vector<std::string>& sets, int threads,
+                            std::int64_t steps, std::int64_t warmup_steps);
 
 // Thread counts measured in turn on one warmed-up engine: `rounds` rounds, each running
 // steps / rounds timed steps at every count in the given order. On a shared machine whose

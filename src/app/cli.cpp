@@ -12,6 +12,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/run_driver.hpp"
+#include "app/slab_split.hpp"
 #include "core/errors.hpp"
 #include "io/run_json.hpp"
 #include "scenario/config_parse.hpp"
@@ -118,7 +119,24 @@ Config load(const std::string& path, const std::vector<std::string>& sets) {
   return path.empty() ? parse_config_string("", sets, "<defaults>") : parse_config_file(path, sets);
 }
 
+// Under mpirun -np N > 1: one system over the ranks, each count of threads per rank in
+// turn (default 1); rank 0 prints.
+void bench_over_ranks(const Args& a) {
+  MpiScope mpi;
+  const std::vector<int> threads = a.bench_threads.empty() ? std::vector<int>{1} : a.bench_threads;
+  for (int t : threads) {
+    const BenchResult r = run_bench_split(a.system, a.sets, t, a.bench_steps, a.bench_warmup);
+    if (sweep_detail::launched_rank() != 0) continue;
+    fmt::print("{}\n", a.json ? format_bench_json(r) : format_bench_text(r));
+    std::fflush(stdout);
+  }
+}
+
 void bench(Args& a) {
+  if (sweep_detail::launched_ranks() > 1) {
+    bench_over_ranks(a);
+    return;
+  }
   if (a.bench_threads.empty()) {
     a.bench_threads.push_back(1);
     if (set_threads(0) > 1) a.bench_threads.push_back(set_threads(0));

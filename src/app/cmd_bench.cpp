@@ -121,6 +121,8 @@ InterleavedBench bench_interleaved(const Config& cfg, const std::string& system,
   return out;
 }
 
+}  // namespace
+
 Config bench_config(const std::string& system, const std::vector<std::string>& sets, std::int64_t warmup_steps) {
   std::vector<std::string> all = bench_system_sets(system);
   all.insert(all.end(), sets.begin(), sets.end());
@@ -129,8 +131,6 @@ Config bench_config(const std::string& system, const std::vector<std::string>& s
   cfg.run.settle_cycles = static_cast<double>(settle) * cfg.run.dt * cfg.base.frequency;
   return cfg;
 }
-
-}  // namespace
 
 BenchResult run_bench(const std::string& system, const std::vector<std::string>& sets, int threads,
                       std::int64_t steps, std::int64_t warmup_steps) {
@@ -183,28 +183,48 @@ std::string format_round_ratios(const InterleavedBench& b) {
   return out;
 }
 
+namespace {
+
+std::string split_json(const BenchResult& r) {
+  if (r.ranks <= 1) return "";
+  return fmt::format(", \"ranks\": {}, \"compute_seconds_per_step\": {:.6g}, \"comm_seconds_per_step\": {:.6g}, "
+                     "\"comm_bytes_per_step\": {:.6g}, \"steps_per_exchange\": {:.4g}",
+                     r.ranks, r.compute_seconds_per_step, r.comm_seconds_per_step, r.comm_bytes_per_step,
+                     r.steps_per_exchange);
+}
+
+std::string split_text(const BenchResult& r) {
+  if (r.ranks <= 1) return "";
+  return fmt::format("; {} ranks, per step: compute {:.1f} us, communication {:.1f} us (slowest rank), {:.0f} bytes "
+                     "sent (all ranks); grains exchanged every {:.1f} steps",
+                     r.ranks, 1e6 * r.compute_seconds_per_step, 1e6 * r.comm_seconds_per_step, r.comm_bytes_per_step,
+                     r.steps_per_exchange);
+}
+
+}  // namespace
+
 std::string format_bench_json(const BenchResult& r) {
   return fmt::format(
       "{{\"system\": \"{}\", \"threads\": {}, \"grains\": {}, \"steps\": {}, \"seconds\": {:.6g}, "
       "\"ns_per_particle_step\": {:.6g}, \"particle_steps_per_second\": {:.6g}, \"steps_per_second\": {:.6g}, "
       "\"rebuild_interval\": {:.4g}, \"base_rebuild_interval\": {:.4g}, \"share_forces\": {:.3f}, "
       "\"share_neighbours\": {:.3f}, \"share_integrate\": {:.3f}, \"peak_rss_mib\": {:.1f}, "
-      "\"pairs_per_grain\": {:.3f}, \"base_pairs_per_grain\": {:.3f}, \"hand_off_ns\": {:.0f}}}",
+      "\"pairs_per_grain\": {:.3f}, \"base_pairs_per_grain\": {:.3f}, \"hand_off_ns\": {:.0f}{}}}",
       r.system, r.threads, r.grains, r.steps, r.seconds, r.ns_per_particle_step, 1e9 / r.ns_per_particle_step,
       static_cast<double>(r.steps) / r.seconds, r.rebuild_interval, r.base_rebuild_interval, r.forces,
-      r.neighbours, r.integrate, r.rss_mib, r.pairs_per_grain, r.base_pairs_per_grain, r.hand_off_ns);
+      r.neighbours, r.integrate, r.rss_mib, r.pairs_per_grain, r.base_pairs_per_grain, r.hand_off_ns, split_json(r));
 }
 
 std::string format_bench_text(const BenchResult& r) {
   return fmt::format(
       "{:6} threads={} grains={} steps={}: {:.1f} ns/particle-step, {:.3g} particle-steps/s, {:.0f} steps/s; "
       "lists rebuilt every {:.1f} steps (base {:.1f}); forces {:.0f}%, neighbours {:.0f}%, integrate {:.0f}%; "
-      "peak memory {:.0f} MiB ({:.0f} bytes/grain upper bound); list pairs/grain {:.2f}, base {:.2f}{}",
+      "peak memory {:.0f} MiB ({:.0f} bytes/grain upper bound); list pairs/grain {:.2f}, base {:.2f}{}{}",
       r.system, r.threads, r.grains, r.steps, r.ns_per_particle_step, 1e9 / r.ns_per_particle_step,
       static_cast<double>(r.steps) / r.seconds, r.rebuild_interval, r.base_rebuild_interval, 100 * r.forces,
       100 * r.neighbours, 100 * r.integrate, r.rss_mib, r.rss_mib * 1048576.0 / static_cast<double>(r.grains),
       r.pairs_per_grain, r.base_pairs_per_grain,
-      r.hand_off_ns > 0 ? fmt::format("; team hand-off {:.0f} ns", r.hand_off_ns) : std::string());
+      r.hand_off_ns > 0 ? fmt::format("; team hand-off {:.0f} ns", r.hand_off_ns) : std::string(), split_text(r));
 }
 
 }  // namespace granseg

@@ -494,6 +494,24 @@ void SlabSplit<D>::follow() {
   }
 }
 
+template <int D>
+CommTally SlabSplit<D>::comm_over_ranks() const {
+  const CommTally& t = impl_->tally;
+  double sum[2] = {t.bytes, static_cast<double>(t.migrations)};
+  MPI_Allreduce(MPI_IN_PLACE, sum, 2, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  CommTally out = t;
+  out.bytes = sum[0];
+  out.migrations = static_cast<std::int64_t>(sum[1]) / impl_->size;
+  out.seconds = max_over_ranks(t.seconds);
+  return out;
+}
+
+template <int D>
+double SlabSplit<D>::max_over_ranks(double x) const {
+  MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return x;
+}
+
 #else  // no MPI in this build
 
 MpiScope::MpiScope() {
@@ -528,6 +546,10 @@ template <int D>
 void SlabSplit<D>::finish() {}
 template <int D>
 void SlabSplit<D>::follow() {}
+template <int D>
+CommTally SlabSplit<D>::comm_over_ranks() const { return {}; }
+template <int D>
+double SlabSplit<D>::max_over_ranks(double x) const { return x; }
 
 #endif
 

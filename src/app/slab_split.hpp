@@ -82,6 +82,10 @@ class SlabSplit {
   const std::vector<int>& slab_starts() const;
   CommTally comm() const;
   void reset_comm();
+  // Collective: the bytes and steps summed over the ranks, the seconds the slowest's.
+  CommTally comm_over_ranks() const;
+  // Collective: the largest of every rank's x.
+  double max_over_ranks(double x) const;
 
  private:
   struct Impl;
