@@ -27,4 +27,4 @@ add_test(NAME Install.RunPlotImportAndLink COMMAND bash ${CMAKE_CURRENT_SOURCE_D
 # One system over MPI ranks (mpirun -np 1..4) gives the bits of one process; skipped
 # without mpirun.
 add_test(NAME Mpi.SlabsGiveTheSameBits COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_same_bits.sh $<TARGET_FILE:granseg>)
-set_tests_properties(Mpi.SlabsGiveTheSameBits PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(Mpi.SlabsGiveTheSameBits PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -4,7 +4,8 @@
 # write the same series.csv, byte for byte, and end in the same grain state (their last
 # checkpoints, scripts/checkpoint_state.py); a run stopped on 3 ranks and resumed on 2
 # must equal the uninterrupted one; a decomposition finer than the cell columns, and the
-# separator, are refused with exit code 2; run.json records the ranks.
+# separator, are refused with exit code 2; an unstable run ends the job with exit code 3;
+# run.json records the ranks.
 #
 #   bash tests/mpi_same_bits.sh GRANSEG_BINARY
 #
@@ -88,5 +89,16 @@ if [[ $code != 2 ]] || ! grep -q "one process only" "$work/sep.err"; then
   echo "the separator on 2 ranks: exit $code, expected 2 with a message"; cat "$work/sep.err"; failed=1
 else
   echo "refused as bad input: the separator on 2 ranks"
+fi
+# A rank that fails ends the job with the failure's exit code and says which rank.
+set +e
+# shellcheck disable=SC2086
+mpi 2 "$bin" run ${systems[walls2d]} $common --set contact.gamma_n=5000 --out "$work/unstable" 2>"$work/unstable.err"
+code=$?
+set -e
+if [[ $code != 3 ]] || ! grep -q "rank [01] of 2: unstable" "$work/unstable.err"; then
+  echo "an unstable run on 2 ranks: exit $code, expected 3 naming the rank"; cat "$work/unstable.err"; failed=1
+else
+  echo "an unstable run on 2 ranks ends the job with exit code 3, naming the rank"
 fi
 exit $failed

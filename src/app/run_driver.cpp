@@ -374,7 +374,8 @@ void run_split(const Config& cfg, const EngineParams<D>& params, const std::func
     throw;  // rank 0, after the others were let go
   } catch (const std::exception& e) {
     const int code = dynamic_cast<const InputError*>(&e) ? 2 : dynamic_cast<const InstabilityError*>(&e) ? 3 : 1;
-    fmt::print(stderr, "granseg: rank {} of {}: {}\n", sweep_detail::launched_rank(), ranks, e.what());
+    fmt::print(stderr, "granseg: rank {} of {}: {}{}\n", sweep_detail::launched_rank(), ranks,
+               code == 3 ? "unstable: " : "", e.what());
     abort_job(code);
   }
 }
