@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <string_view>
 
 #include "app/commands.hpp"
 #include "app/helper_programs.hpp"
@@ -26,6 +27,18 @@ pid_t spawn_process(const std::vector<std::string>& args) {
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   if (::access(argv[0], X_OK) != 0) throw OutputError(fmt::format("cannot start {}", args[0]));
+  // The environment without the launcher's rank variables: a run started by a rank (of a
+  // sweep under mpirun) is one process, not a rank of a system spread over the job.
+  std::vector<char*> envp;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view v(*e);
+    bool rank_variable = false;
+    for (const std::string_view name : {"OMPI_COMM_WORLD_SIZE=", "OMPI_COMM_WORLD_RANK=", "PMI_SIZE=", "PMI_RANK=",
+                                        "PMIX_RANK="})
+      rank_variable = rank_variable || v.substr(0, name.size()) == name;
+    if (!rank_variable) envp.push_back(*e);
+  }
+  envp.push_back(nullptr);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw OutputError(fmt::format("cannot start {}", args[0]));
@@ -35,7 +48,7 @@ pid_t spawn_process(const std::vector<std::string>& args) {
     // run cleanly, and the rerun resumes it instead of finding it still writing.
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);
-    ::execv(argv[0], argv.data());
+    ::execve(argv[0], argv.data(), envp.data());
     ::_exit(127);
   }
   return pid;
