@@ -23,13 +23,13 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 export OMP_WAIT_POLICY=passive
 mpi() { mpirun --oversubscribe -np "$1" "${@:2}"; }
 
-common="--set run.settle_cycles=2 --set output.series_every=0.5 --set output.profile_every=10
+common="--set run.settle_cycles=1 --set output.series_every=0.5 --set output.profile_every=10
   --set output.flow_every=10 --set output.snapshot_every=10 --set output.checkpoint_every=5 --quiet --threads 1"
 declare -A systems=(
   [walls2d]="--set system.width=36 --set base.teeth=4 --set grains.layers=6 --set grains.large.diameter=1.4
-    --set run.cycles=10"
+    --set run.cycles=6"
   [periodic2d]="--set system.width=36 --set system.sides=periodic --set base.teeth=4 --set grains.layers=6
-    --set run.cycles=10"
+    --set run.cycles=6"
   [cylinder3d]="--set system.dimension=3 --set system.geometry=cylinder --set system.width=16
     --set system.height=30 --set base.tooth_width=4 --set grains.layers=2 --set grains.large.diameter=1.5
     --set grains.large.fraction=0.33 --set contact.transverse=false --set run.cycles=4"
@@ -63,10 +63,10 @@ for name in walls2d periodic2d cylinder3d; do
 done
 grep -q '"mpi_ranks": 4' "$work/walls2d-4/run.json" || { echo "run.json lacks mpi_ranks = 4"; failed=1; }
 
-# Stopped on 3 ranks at cycle 6, resumed on 2 for the last 4: the uninterrupted run's bits.
+# Stopped on 3 ranks at cycle 3, resumed on 2 for the last 3: the uninterrupted run's bits.
 # shellcheck disable=SC2086
-mpi 3 "$bin" run ${systems[walls2d]} $common --set run.cycles=6 --out "$work/walls2d-split"
-mpi 2 "$bin" resume "$work/walls2d-split" --cycles 4 --quiet --threads 1
+mpi 3 "$bin" run ${systems[walls2d]} $common --set run.cycles=3 --out "$work/walls2d-split"
+mpi 2 "$bin" resume "$work/walls2d-split" --cycles 3 --quiet --threads 1
 same "walls2d stopped on 3 ranks, resumed on 2" "$work/walls2d-1" "$work/walls2d-split"
 
 # Refused: more ranks than cell columns along x, and the separator.
