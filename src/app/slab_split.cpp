@@ -10,9 +10,9 @@
 // columns hold it, each rank orders its own grains by (cell, key), and the rank's first
 // new key is the number of grains on the ranks before it. The engine's own sort is off.
 //
-// Ghosts. A slab is whole cell columns (each at least the largest range plus the skin
-// wide); a rank holds ghost copies of the grains in the columns on either side of its
-// slab. Until the grains have moved more than a skin relative to each other (the
+// Ghosts. A slab is whole cell columns, each at least the largest range plus the skin
+// wide, balanced by grain count at the start and at every sort; a rank holds ghost
+// copies of the grains in the columns on either side of its slab. Until the grains have moved more than a skin relative to each other (the
 // diagonal of the box of every grain's displacement since the last exchange of
 // grains, reduced over the ranks at every step) every partner of an owned grain is
 // there. Then, inside the step after the drift (Engine's step hook), grains move to the
@@ -157,11 +157,13 @@ struct SlabSplit<D>::Impl {
     s.id.push_back(r.id);
   }
 
-  // The slabs: whole columns, balanced by grain count, one column at least each.
-  void cut(const State<D>& whole_state) {
+  // The slabs: whole columns, balanced by grain count, one column at least each. The
+  // counts are of `pos`, summed over the ranks when `over_ranks` (each passes its own).
+  void cut(const std::vector<Vec<D>>& pos, bool over_ranks) {
     const int n = g.n[0];
     std::vector<double> cum(static_cast<std::size_t>(n) + 1, 0.0);
-    for (const auto& r : whole_state.pos) cum[static_cast<std::size_t>(column_of(r)) + 1] += 1;
+    for (const auto& r : pos) cum[static_cast<std::size_t>(column_of(r)) + 1] += 1;
+    if (over_ranks) MPI_Allreduce(MPI_IN_PLACE, cum.data() + 1, n, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
     for (int c = 0; c < n; ++c) cum[static_cast<std::size_t>(c) + 1] += cum[static_cast<std::size_t>(c)];
     const double total = cum.back();
     slab_start.assign(static_cast<std::size_t>(size) + 1, n);
@@ -349,7 +351,13 @@ struct SlabSplit<D>::Impl {
       if (box[a] <= -box[D + a]) diag2 += (box[a] + box[D + a]) * (box[a] + box[D + a]);
     bool changed = false;
     if (sort_due || !(diag2 <= p.skin * p.skin)) {
-      std::vector<Record<D>> mine = migrate(my_records(s));
+      std::vector<Record<D>> mine = my_records(s);
+      if (sort_due) {  // the slabs balanced again for where the grains are now
+        std::vector<Vec<D>> pos(mine.size());
+        for (std::size_t i = 0; i < mine.size(); ++i) pos[i] = mine[i].pos;
+        cut(pos, true);
+      }
+      mine = migrate(std::move(mine));
       if (sort_due) renumber(mine);
       s = assemble(std::move(mine), s);
       changed = true;
@@ -457,7 +465,7 @@ SlabSplit<D>::SlabSplit(EngineParams<D> params, const State<D>& whole_state, boo
   }
   m.grid.configure(lo, hi, per, column_reach(params));
   m.g = m.grid.view().g;
-  m.cut(whole_state);
+  m.cut(whole_state.pos, false);
   std::vector<Record<D>> mine;
   for (std::size_t i = 0; i < whole_state.size(); ++i)
     if (m.column_owner[static_cast<std::size_t>(m.column_of(whole_state.pos[i]))] == m.rank)
