@@ -41,6 +41,11 @@ if(NOT GRANSEG_SANITIZE)
   # instrumented binary would only add minutes.
   add_test(NAME View.Browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view/run_view_tests.sh $<TARGET_FILE:granseg>)
   set_tests_properties(View.Browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 ENVIRONMENT OMP_WAIT_POLICY=passive)
+  # One system over MPI ranks (mpirun -np 1..4) gives the bits of one process; skipped
+  # without mpirun. In the release suite only: OpenMPI is not instrumented, and four
+  # oversubscribed ranks of a sanitizer build take minutes.
+  add_test(NAME Mpi.SlabsGiveTheSameBits COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_same_bits.sh $<TARGET_FILE:granseg>)
+  set_tests_properties(Mpi.SlabsGiveTheSameBits PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 # The VTK files read by VTK itself (vtkmodules, from python3-paraview), and scripts/paraview_state.py rendering
 # runs under pvbatch (paraview, python3-paraview, xvfb); each skips when its tool is absent.
