@@ -61,6 +61,15 @@ for name in walls2d periodic2d cylinder3d; do
   mpi 1 "$bin" run ${systems[$name]} $common --out "$work/$name-mpi1"
   same "$name under mpirun -np 1" "$work/$name-1" "$work/$name-mpi1"
 done
+# Rank 0 writes the snapshots, their collection and the geometry as one process does.
+for name in walls2d cylinder3d; do
+  if diff -r "$work/$name-1/snapshots" "$work/$name-4/snapshots" >/dev/null &&
+    diff -r "$work/$name-1/geometry" "$work/$name-4/geometry" >/dev/null; then
+    echo "same files: $name on 4 ranks: snapshots/ ($(ls "$work/$name-4/snapshots" | wc -l) files) and geometry/"
+  else
+    echo "DIFFERENT: $name on 4 ranks: snapshots/ or geometry/"; failed=1
+  fi
+done
 grep -q '"mpi_ranks": 4' "$work/walls2d-4/run.json" || { echo "run.json lacks mpi_ranks = 4"; failed=1; }
 
 # Stopped on 3 ranks at cycle 3, resumed on 2 for the last 3: the uninterrupted run's bits.
@@ -69,36 +78,31 @@ mpi 3 "$bin" run ${systems[walls2d]} $common --set run.cycles=3 --out "$work/wal
 mpi 2 "$bin" resume "$work/walls2d-split" --cycles 3 --quiet --threads 1
 same "walls2d stopped on 3 ranks, resumed on 2" "$work/walls2d-1" "$work/walls2d-split"
 
-# Refused: more ranks than cell columns along x, and the separator.
-set +e
-mpi 2 "$bin" run --set system.width=2 --set base.teeth=1 --set grains.layers=2 $common --out "$work/narrow" \
-  2>"$work/narrow.err"
-code=$?
-set -e
-if [[ $code != 2 ]] || ! grep -q "cell columns along x" "$work/narrow.err"; then
-  echo "a box too narrow for 2 ranks: exit $code, expected 2 with a message"; cat "$work/narrow.err"; failed=1
-else
-  echo "refused as bad input: 2 ranks on a box of one cell column"
-fi
-set +e
-mpi 2 "$bin" run --set system.width=36 --set feed.x=[16,20] --set feed.rate=4 --set outlets.0.wall=left \
-  --set outlets.0.z=[3,6] $common --out "$work/sep" 2>"$work/sep.err"
-code=$?
-set -e
-if [[ $code != 2 ]] || ! grep -q "one process only" "$work/sep.err"; then
-  echo "the separator on 2 ranks: exit $code, expected 2 with a message"; cat "$work/sep.err"; failed=1
-else
-  echo "refused as bad input: the separator on 2 ranks"
-fi
-# A rank that fails ends the job with the failure's exit code and says which rank.
-set +e
+# ends_with CODE PATTERN WHAT NAME ARGS...: `granseg ARGS` on 2 ranks exits with CODE and
+# its stderr matches PATTERN.
+ends_with() {
+  local want=$1 pattern=$2 what=$3 name=$4 code
+  shift 4
+  set +e
+  mpi 2 "$bin" "$@" --out "$work/$name" 2>"$work/$name.err"
+  code=$?
+  set -e
+  if [[ $code != "$want" ]] || ! grep -q "$pattern" "$work/$name.err"; then
+    echo "$what: exit $code, expected $want and \"$pattern\""; cat "$work/$name.err"; failed=1
+  else
+    echo "$what: exit $code, \"$pattern\""
+  fi
+}
+# Refused as bad input: more ranks than cell columns along x, and the separator.
 # shellcheck disable=SC2086
-mpi 2 "$bin" run ${systems[walls2d]} $common --set contact.gamma_n=5000 --out "$work/unstable" 2>"$work/unstable.err"
-code=$?
-set -e
-if [[ $code != 3 ]] || ! grep -q "rank [01] of 2: unstable" "$work/unstable.err"; then
-  echo "an unstable run on 2 ranks: exit $code, expected 3 naming the rank"; cat "$work/unstable.err"; failed=1
-else
-  echo "an unstable run on 2 ranks ends the job with exit code 3, naming the rank"
-fi
+ends_with 2 "cell columns along x" "a box of one cell column on 2 ranks" narrow \
+  run --set system.width=2 --set base.teeth=1 --set grains.layers=2 $common
+# shellcheck disable=SC2086
+ends_with 2 "one process only" "the separator on 2 ranks" sep \
+  run --set system.width=36 --set feed.x=[16,20] --set feed.rate=4 --set outlets.0.wall=left \
+  --set outlets.0.z=[3,6] $common
+# A rank that fails ends the job with the failure's exit code and says which rank.
+# shellcheck disable=SC2086
+ends_with 3 "rank [01] of 2: unstable" "an unstable run on 2 ranks" unstable \
+  run ${systems[walls2d]} $common --set contact.gamma_n=5000
 exit $failed

@@ -108,6 +108,7 @@ class Driver {
   // One process's engine, or this rank's share of the system under mpirun -np N > 1
   // (app/slab_split.hpp; the driver runs on rank 0 only).
   void make_engine(EngineParams<D> params, State<D> state, bool forces_valid) {
+    params_ = params;  // the whole system's (a rank's engine may hold only its share)
     if (sweep_detail::launched_ranks() > 1) split_ = std::make_unique<SlabSplit<D>>(std::move(params), state, forces_valid);
     else engine_ = std::make_unique<Engine<D>>(std::move(params), std::move(state), forces_valid);
   }
@@ -129,8 +130,8 @@ class Driver {
     for (const auto& o : observers_)
       writers_.emplace_back(dir_ / (std::string(o->name()) + ".csv"), o->columns(), resume);
     std::optional<double> resumed_at;
-    if (resume) resumed_at = plan_.cycle_of(engine_->state().step);
-    snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, engine_->params(), dir_, resumed_at);
+    if (resume) resumed_at = plan_.cycle_of(state().step);
+    snapshots_ = std::make_unique<SnapshotWriter<D>>(cfg_, plan_, params_, dir_, resumed_at);
     set_status("running", "");
   }
 
@@ -337,6 +338,7 @@ class Driver {
   RunPlan plan_;
   std::string config_text_;
   std::unique_ptr<Engine<D>> engine_;
+  EngineParams<D> params_;
   std::unique_ptr<SlabSplit<D>> split_;
   ObserverList<D> observers_;
   std::vector<CsvWriter> writers_;  // one per observer
