@@ -15,7 +15,7 @@ foreach(lib IN LISTS GRANSEG_HWCAPS_LIBS)
 endforeach()
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/granseg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT runtime)
 install(FILES ${CMAKE_SOURCE_DIR}/scripts/granseg_plot.py ${CMAKE_SOURCE_DIR}/scripts/paper_figures.py
-              ${CMAKE_SOURCE_DIR}/scripts/sweep_plot.py
+              ${CMAKE_SOURCE_DIR}/scripts/sweep_plot.py ${CMAKE_SOURCE_DIR}/scripts/paraview_state.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/granseg/scripts COMPONENT runtime)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/share/view/ DESTINATION ${CMAKE_INSTALL_DATADIR}/granseg/view COMPONENT runtime)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)

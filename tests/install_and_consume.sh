@@ -12,6 +12,7 @@ prefix=$work/prefix
 cmake --install "$build" --prefix "$prefix" --strip >/dev/null
 echo "installed: $(cd "$prefix" && find . -type f | sort | tr '\n' ' ' | head -c 2000)"
 [[ -x $prefix/bin/granseg ]]
+[[ -f $prefix/share/granseg/scripts/paraview_state.py ]]
 "$prefix/bin/granseg" --version
 run=$work/run
 "$prefix/bin/granseg" run --out "$run" --set system.width=24 --set base.teeth=3 --set grains.layers=4 \
