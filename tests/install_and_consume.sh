@@ -21,7 +21,7 @@ run=$work/run
 GRANSEG_SOURCE_HIDDEN=1 "$prefix/bin/granseg" plot "$run" >/dev/null
 [[ -s $run/figures/com.png ]]
 # The page of `granseg view`, installed, and served by the installed binary.
-[[ -s $prefix/share/granseg/view/index.html && -s $prefix/share/granseg/view/view.js ]]
+[[ -s $prefix/share/granseg/view/index.html && -s $prefix/share/granseg/view/view.js && -s $prefix/share/granseg/view/view3d.js ]]
 "$prefix/bin/granseg" view "$run" --port 0 >"$work/view.out" &
 view_pid=$!
 for _ in $(seq 50); do grep -q http "$work/view.out" && break; sleep 0.1; done

@@ -234,6 +234,7 @@ TEST_F(ViewServerTest, ServesThePage) {
   EXPECT_EQ(status_of(index), 200);
   EXPECT_NE(index.find("<canvas id=\"view2d\""), std::string::npos);
   EXPECT_NE(get(port, "/view.js").find("text/javascript"), std::string::npos);
+  EXPECT_NE(get(port, "/view3d.js").find("text/javascript"), std::string::npos);
 }
 
 TEST_F(ViewServerTest, RunInfoListsWholeSnapshotsAndWholeRows) {

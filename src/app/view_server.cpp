@@ -198,7 +198,7 @@ void ViewServer::Impl::routes() {
   });
 
   http.Get("/", [this](const httplib::Request&, httplib::Response& res) { page_file("index.html", res); });
-  http.Get(R"(/(view\.js|view\.css))", [this](const httplib::Request& req, httplib::Response& res) {
+  http.Get(R"(/(view\.js|view3d\.js|view\.css))", [this](const httplib::Request& req, httplib::Response& res) {
     page_file(req.matches[1], res);
   });
 

@@ -2,7 +2,7 @@
 // The HTTP server behind `granseg view` (cpp-httplib): the page's files, and read-only
 // JSON, binary frames and server-sent events about the runs under one directory.
 //
-//   GET /                    the page (index.html); /view.js, /view.css: its other files
+//   GET /                    the page (index.html); /view.js, /view3d.js, /view.css: its other files
 //   GET /api/list            the runs and PNG figures under the directory
 //   GET /api/run?run=R       a run's geometry (null without config.toml), snapshot cycles,
 //                            run.json (null when absent) and the server's time
